@@ -37,17 +37,20 @@ pub struct Assets {
 }
 
 impl Assets {
-    /// Resolves the data folder: `$PHYSHSI_ASSETS` if set, else `../shared` relative to the working
-    /// directory, else `../shared` relative to this workspace's root (so tests, which run inside
-    /// their crate's folder, find the same data as the binary run from the repository root).
+    /// Resolves the data folder: `$PHYSHSI_ASSETS` if set, else `../shared`. A relative path is
+    /// taken from the working directory, else from this workspace's root (so tests, which run
+    /// inside their crate's folder, find the same data as the binary run from the repository root).
     pub fn locate() -> Result<Self, AssetsError> {
-        let candidates: Vec<PathBuf> = match std::env::var_os(ASSETS_ENV) {
-            Some(dir) if !dir.is_empty() => vec![PathBuf::from(dir)],
-            _ => vec![
-                PathBuf::from(DEFAULT_ASSETS),
-                Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(DEFAULT_ASSETS),
-            ],
+        let requested = match std::env::var_os(ASSETS_ENV) {
+            Some(dir) if !dir.is_empty() => PathBuf::from(dir),
+            _ => PathBuf::from(DEFAULT_ASSETS),
         };
+        // A relative path is tried from the working directory first, then from the workspace
+        // root (tests run inside their crate's folder, the binary usually from the root).
+        let mut candidates = vec![requested.clone()];
+        if requested.is_relative() {
+            candidates.push(Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(&requested));
+        }
         for dir in &candidates {
             if dir.join("assets").is_dir() || dir.join("data").is_dir() {
                 return Ok(Self::at(dir));

@@ -1,1 +1,36 @@
-//! Placeholder module doc, replaced by the crate's owner.
+//! Learning core of physhsi, written on faer with hand-derived gradients:
+//!
+//! * [`mlp`]: MLP with cached activations and explicit backward; [`adam`]: Adam + gradient
+//!   clipping; [`normalizer`]: running mean/variance;
+//! * [`penalty`]: the AMP gradient penalty and its exact parameter gradient (double backward);
+//! * [`losses`]: PPO, value, L2C2 and discriminator losses with their output gradients;
+//! * [`policy`]: Gaussian actor with a single or dual critic; [`discriminator`]: AMP
+//!   discriminator, style reward, replay buffer; [`gae`]; [`reward`]: reward composition;
+//! * [`env`]: the [`env::VecEnv`] trait tasks implement, [`config`]: TOML configuration with
+//!   paper and official profiles.
+//!
+//! Every gradient is checked against f64 finite differences (see the `gradcheck` tests).
+
+pub mod activation;
+pub mod adam;
+pub mod config;
+pub mod discriminator;
+pub mod env;
+pub mod error;
+pub mod gae;
+pub mod linalg;
+pub mod losses;
+pub mod mlp;
+pub mod normalizer;
+pub mod penalty;
+pub mod policy;
+pub mod ppo;
+pub mod reward;
+
+#[cfg(test)]
+mod gradcheck;
+
+pub use config::{LearnConfig, Profile};
+pub use env::{EnvError, EnvSpec, ExpertSource, ObsSchema, Observations, RewardGroup, RewardTerm, StepOut, VecEnv};
+pub use error::LearnError;
+pub use linalg::Matrix;

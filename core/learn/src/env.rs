@@ -1,0 +1,154 @@
+//! The interface between the learner and an environment: a batch of `N` environments stepped
+//! together ([`VecEnv`]), what it declares about itself ([`EnvSpec`], [`ObsSchema`]), what a step
+//! returns ([`StepOut`]) and where reference motion windows come from ([`ExpertSource`]).
+
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::linalg::Matrix;
+
+/// One named slice of an observation vector.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ObsSlice {
+    /// Name, e.g. `"dof_pos"` or `"history[3].ang_vel"`.
+    pub name: String,
+    /// Number of values.
+    pub len: usize,
+}
+
+/// The layout of an observation vector as ordered named slices (stored in checkpoints, so a
+/// policy cannot silently be run on a differently laid-out observation).
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub struct ObsSchema {
+    /// The slices, in order.
+    pub slices: Vec<ObsSlice>,
+}
+
+impl ObsSchema {
+    /// A schema from `(name, len)` pairs.
+    pub fn new<S: Into<String>>(slices: impl IntoIterator<Item = (S, usize)>) -> Self {
+        Self { slices: slices.into_iter().map(|(name, len)| ObsSlice { name: name.into(), len }).collect() }
+    }
+
+    /// Total width.
+    pub fn dim(&self) -> usize {
+        self.slices.iter().map(|s| s.len).sum()
+    }
+
+    /// Offset and length of the slice called `name`.
+    pub fn find(&self, name: &str) -> Option<(usize, usize)> {
+        let mut off = 0;
+        for s in &self.slices {
+            if s.name == name {
+                return Some((off, s.len));
+            }
+            off += s.len;
+        }
+        None
+    }
+}
+
+/// The group a reward term belongs to (paper §III-B: r = w^G r^G + w^R r^R + w^S r^S).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RewardGroup {
+    /// Task (goal) terms r^G.
+    Task,
+    /// Regularization terms r^R.
+    Regularization,
+}
+
+/// A named reward term and its group; its weight comes from the config.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RewardTerm {
+    /// Name (the key in `reward.weights`).
+    pub name: String,
+    /// Its group.
+    pub group: RewardGroup,
+}
+
+/// What an environment declares about itself.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EnvSpec {
+    /// Actor (policy) observation layout.
+    pub actor_obs: ObsSchema,
+    /// Critic (privileged) observation layout; equal to the actor's for a symmetric critic.
+    pub critic_obs: ObsSchema,
+    /// Action width.
+    pub action_dim: usize,
+    /// AMP discriminator window layout (the flattened `t*+1` frames), `None` without AMP.
+    pub amp_obs: Option<ObsSchema>,
+    /// The reward terms, in the column order of [`StepOut::rewards`].
+    pub reward_terms: Vec<RewardTerm>,
+    /// Names of the per-step info scalars in [`StepOut::info`] (success, failure, …).
+    pub info_names: Vec<String>,
+    /// Policy step in seconds (0.02 at 50 Hz); the release's composition multiplies weights by it.
+    pub dt: f32,
+}
+
+/// Observations of all environments.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Observations {
+    /// Actor observations, `N × actor_dim`.
+    pub actor: Matrix,
+    /// Critic observations, `N × critic_dim`.
+    pub critic: Matrix,
+}
+
+/// The result of one batched step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepOut {
+    /// Observations after the step (for ended envs: the first observation after their reset).
+    pub obs: Observations,
+    /// Unweighted reward terms, `N × terms`, columns as in [`EnvSpec::reward_terms`].
+    pub rewards: Matrix,
+    /// Episode ended (termination or time-out) at this step.
+    pub dones: Vec<bool>,
+    /// Episode ended by the time limit (the learner bootstraps the value there).
+    pub timeouts: Vec<bool>,
+    /// Critic observations of the final state of envs that ended, `(env index, obs)`.
+    pub terminal_critic_obs: Vec<(usize, Vec<f32>)>,
+    /// AMP window ending with the state this step reached (pre-reset for ended envs),
+    /// `N × amp_dim`; `None` when the env has no AMP observation.
+    pub amp: Option<Matrix>,
+    /// Per-env info scalars, `N × info_names.len()` (e.g. success 0/1).
+    pub info: Matrix,
+}
+
+/// Errors an environment reports.
+#[derive(Debug, thiserror::Error)]
+pub enum EnvError {
+    /// The environment cannot save or restore its state; a resumed run then re-initialises
+    /// the environments from the run seed (resume is then not bit-exact).
+    #[error("saving/restoring the environment state is not supported: {0}")]
+    StateUnsupported(String),
+    /// Any other failure.
+    #[error("{0}")]
+    Other(String),
+}
+
+/// A batch of environments stepped together.
+///
+/// Contract: `reset` starts every env from scratch with per-env random streams derived from
+/// `seed` and the env index; `step` takes `N × action_dim` actions, resets ended envs itself
+/// and reports what happened. Everything must be deterministic given the seed and the actions.
+pub trait VecEnv {
+    /// What the env declares about itself (constant over its lifetime).
+    fn spec(&self) -> EnvSpec;
+    /// Number of environments `N`.
+    fn num_envs(&self) -> usize;
+    /// Resets every env and returns their observations.
+    fn reset(&mut self, seed: u64) -> Result<Observations, EnvError>;
+    /// Steps every env once.
+    fn step(&mut self, actions: &Matrix) -> Result<StepOut, EnvError>;
+    /// Serialises the full env state (RNG streams included) for bit-exact resume.
+    fn save_state(&self) -> Result<Vec<u8>, EnvError>;
+    /// Restores a state written by [`VecEnv::save_state`].
+    fn load_state(&mut self, bytes: &[u8]) -> Result<(), EnvError>;
+}
+
+/// Source of reference (expert) AMP windows, e.g. the motion library.
+pub trait ExpertSource {
+    /// Draws `n` windows (`n × amp_dim`), using only `rng` for randomness.
+    fn sample(&mut self, n: usize, rng: &mut ChaCha8Rng) -> Result<Matrix, EnvError>;
+}

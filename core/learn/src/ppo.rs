@@ -1,0 +1,329 @@
+//! The PPO update (with the AMP discriminator in the same minibatch loop, as released):
+//! clipped surrogate, clipped value loss, entropy bonus, L2C2 smoothness, KL-adaptive learning
+//! rate, global gradient clipping over actor + critic, Adam.
+
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+
+use crate::adam::{Adam, clip_grad_norm};
+use crate::config::{DiscOptimizer, LearnConfig, LrSchedule};
+use crate::discriminator::{DiscStats, Discriminator, ReplayBuffer};
+use crate::env::ExpertSource;
+use crate::error::LearnError;
+use crate::linalg::Matrix;
+use crate::losses::{PolicyLossInput, gaussian_kl, policy_loss, smoothness_loss, value_loss};
+use crate::mlp::Mlp;
+use crate::policy::{ActorCritic, MIN_STD};
+
+/// One rollout prepared for the update, stored step-major (`row = t·N + env`).
+#[derive(Clone, Debug, Default)]
+pub struct RolloutBatch {
+    /// Envs per step `N`.
+    pub num_envs: usize,
+    /// Actor observations of steps `0..=T` (`(T+1)·N` rows; row `i + N` is the next of `i`).
+    pub actor_obs: Matrix,
+    /// Critic observations of steps `0..=T` (`(T+1)·N` rows).
+    pub critic_obs: Matrix,
+    /// `1 − done` per sample (`T·N`).
+    pub not_done: Vec<f32>,
+    /// Actions (`T·N × A`).
+    pub actions: Matrix,
+    /// Rollout policy means (`T·N × A`).
+    pub means: Matrix,
+    /// Rollout policy std (`A`).
+    pub std: Vec<f32>,
+    /// Rollout log-probabilities (`T·N`).
+    pub log_probs: Vec<f32>,
+    /// Rollout values (`T·N × heads`).
+    pub values: Matrix,
+    /// Returns per head (`T·N × heads`).
+    pub returns: Matrix,
+    /// Combined advantages (`T·N`).
+    pub advantages: Vec<f32>,
+    /// Policy AMP windows (`T·N × amp_dim`), if AMP is on.
+    pub amp: Option<Matrix>,
+}
+
+impl RolloutBatch {
+    /// Number of samples `T·N`.
+    pub fn len(&self) -> usize {
+        self.log_probs.len()
+    }
+
+    /// `true` when empty.
+    pub fn is_empty(&self) -> bool {
+        self.log_probs.is_empty()
+    }
+}
+
+/// Optimizer states (one Adam per parameter group).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Optimizers {
+    /// Actor weights.
+    pub actor: Adam,
+    /// Action std.
+    pub std: Adam,
+    /// Critic weights.
+    pub critic: Adam,
+    /// Discriminator trunk (weight decay `amp.weight_decay_trunk`).
+    pub disc_trunk: Adam,
+    /// Discriminator output layer (weight decay `amp.weight_decay_head`).
+    pub disc_head: Adam,
+}
+
+/// Mean statistics of one update.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct UpdateStats {
+    /// Clipped surrogate loss.
+    pub surrogate: f64,
+    /// Value loss.
+    pub value: f64,
+    /// Policy entropy.
+    pub entropy: f64,
+    /// L2C2 policy term.
+    pub l2c2_policy: f64,
+    /// L2C2 value term.
+    pub l2c2_value: f64,
+    /// Mean KL(old ‖ new) measured before each minibatch step.
+    pub kl: f64,
+    /// Gradient norm before clipping.
+    pub grad_norm: f64,
+    /// Discriminator statistics (zero without AMP).
+    pub disc: DiscStats,
+    /// Minibatch steps skipped because a loss or gradient was not finite.
+    pub skipped_steps: u64,
+}
+
+/// Networks, optimizer states and learning rate: everything the update changes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Learner {
+    /// Actor-critic.
+    pub ac: ActorCritic,
+    /// Discriminator, if AMP is on.
+    pub disc: Option<Discriminator>,
+    /// Optimizer states.
+    pub opt: Optimizers,
+    /// Current (adaptive) learning rate.
+    pub lr: f32,
+}
+
+impl Learner {
+    /// A learner around fresh networks.
+    pub fn new(cfg: &LearnConfig, ac: ActorCritic, disc: Option<Discriminator>) -> Self {
+        let head = disc.as_ref().map(|d| d.net.head_range()).unwrap_or(0..0);
+        let opt = Optimizers {
+            actor: Adam::new(ac.actor.num_params(), 0.0),
+            std: Adam::new(ac.std.len(), 0.0),
+            critic: Adam::new(ac.critic.num_params(), 0.0),
+            disc_trunk: Adam::new(head.start, cfg.amp.weight_decay_trunk),
+            disc_head: Adam::new(head.len(), cfg.amp.weight_decay_head),
+        };
+        Self { ac, disc, opt, lr: cfg.ppo.learning_rate }
+    }
+
+    /// One PPO update: `epochs × minibatches` steps over a random permutation of the batch.
+    /// Expert windows are drawn fresh for every minibatch.
+    pub fn update(
+        &mut self,
+        cfg: &LearnConfig,
+        batch: &RolloutBatch,
+        mut expert: Option<&mut dyn ExpertSource>,
+        replay: Option<&ReplayBuffer>,
+        rng: &mut ChaCha8Rng,
+    ) -> Result<UpdateStats, LearnError> {
+        let total = batch.len();
+        let mb = total / cfg.ppo.minibatches;
+        if mb == 0 {
+            return Err(LearnError::config("ppo.minibatches", cfg.ppo.minibatches, &format!("expected at most the {total} samples of a rollout")));
+        }
+        let mut sum = UpdateStats::default();
+        let mut steps = 0u64;
+        for _ in 0..cfg.ppo.epochs {
+            let mut perm: Vec<usize> = (0..total).collect();
+            for i in (1..total).rev() {
+                perm.swap(i, rng.random_range(0..=i));
+            }
+            for chunk in perm.chunks_exact(mb) {
+                let s = self.minibatch_step(cfg, batch, chunk, expert.as_deref_mut(), replay, rng)?;
+                steps += 1;
+                sum.surrogate += s.surrogate;
+                sum.value += s.value;
+                sum.entropy += s.entropy;
+                sum.l2c2_policy += s.l2c2_policy;
+                sum.l2c2_value += s.l2c2_value;
+                sum.kl += s.kl;
+                sum.grad_norm += s.grad_norm;
+                sum.disc.loss += s.disc.loss;
+                sum.disc.penalty += s.disc.penalty;
+                sum.disc.logit_policy += s.disc.logit_policy;
+                sum.disc.logit_expert += s.disc.logit_expert;
+                sum.disc.accuracy += s.disc.accuracy;
+                sum.skipped_steps += s.skipped_steps;
+            }
+        }
+        let k = steps.max(1) as f64;
+        let d = sum.disc;
+        Ok(UpdateStats {
+            surrogate: sum.surrogate / k,
+            value: sum.value / k,
+            entropy: sum.entropy / k,
+            l2c2_policy: sum.l2c2_policy / k,
+            l2c2_value: sum.l2c2_value / k,
+            kl: sum.kl / k,
+            grad_norm: sum.grad_norm / k,
+            disc: DiscStats {
+                loss: d.loss / k,
+                penalty: d.penalty / k,
+                logit_policy: d.logit_policy / k,
+                logit_expert: d.logit_expert / k,
+                accuracy: d.accuracy / k,
+            },
+            skipped_steps: sum.skipped_steps,
+        })
+    }
+
+    fn minibatch_step(
+        &mut self,
+        cfg: &LearnConfig,
+        b: &RolloutBatch,
+        idx: &[usize],
+        expert: Option<&mut dyn ExpertSource>,
+        replay: Option<&ReplayBuffer>,
+        rng: &mut ChaCha8Rng,
+    ) -> Result<UpdateStats, LearnError> {
+        let (ppo, l2c2) = (&cfg.ppo, &cfg.l2c2);
+        let n = idx.len();
+        let na = self.ac.std.len();
+        let obs = b.actor_obs.gather_rows(idx);
+        let u: Vec<f32> = idx.iter().map(|&i| rng.random_range(-1.0f32..1.0) * b.not_done[i]).collect();
+        let cache = self.ac.actor.forward(obs)?;
+        let std = self.ac.effective_std();
+        let mean = &cache.output().data;
+        let old_means = b.means.gather_rows(idx);
+        let kl = (0..n)
+            .map(|i| gaussian_kl(old_means.row(i), &b.std, &mean[i * na..(i + 1) * na], &std))
+            .sum::<f64>()
+            / n as f64;
+        if ppo.schedule == LrSchedule::Adaptive && kl.is_finite() {
+            let target = ppo.desired_kl as f64;
+            if kl > 2.0 * target {
+                self.lr = (self.lr / 1.5).max(ppo.lr_min);
+            } else if kl > 0.0 && kl < 0.5 * target {
+                self.lr = (self.lr * 1.5).min(ppo.lr_max);
+            }
+        }
+        let actions = b.actions.gather_rows(idx);
+        let old_lp: Vec<f32> = idx.iter().map(|&i| b.log_probs[i]).collect();
+        let adv: Vec<f32> = idx.iter().map(|&i| b.advantages[i]).collect();
+        let pl = policy_loss(&PolicyLossInput {
+            mean,
+            std: &std,
+            actions: &actions.data,
+            old_log_prob: &old_lp,
+            advantages: &adv,
+            clip: ppo.clip as f64,
+            entropy_coef: ppo.entropy_coef as f64,
+        });
+        let mut g_actor = vec![0.0f32; self.ac.actor.num_params()];
+        let mut g_std = pl.d_std;
+        for (g, s) in g_std.iter_mut().zip(&self.ac.std) {
+            if *s < MIN_STD {
+                *g = 0.0; // the floor max(s, MIN_STD) passes no gradient
+            }
+        }
+        let mut d_mean = Matrix { rows: n, cols: na, data: pl.d_mean };
+        let mut stats = UpdateStats { surrogate: pl.surrogate, entropy: pl.entropy, kl, ..Default::default() };
+        let next_idx: Vec<usize> = idx.iter().map(|&i| i + b.num_envs).collect();
+        if l2c2.enabled {
+            let mixed = mix(&b.actor_obs, idx, &next_idx, &u);
+            let cm = self.ac.actor.forward(mixed)?;
+            let (l, ga, gb) = smoothness_loss(mean, &cm.output().data, l2c2.policy_coef as f64);
+            stats.l2c2_policy = l;
+            d_mean.data.iter_mut().zip(&ga).for_each(|(d, g)| *d += g);
+            self.ac.actor.backward(&cm, &Matrix { rows: n, cols: na, data: gb }, &mut g_actor, false)?;
+        }
+        self.ac.actor.backward(&cache, &d_mean, &mut g_actor, false)?;
+        let g_critic = self.critic_grads(cfg, b, idx, &next_idx, &u, &mut stats)?;
+        let mut g_disc = vec![0.0f32; self.disc.as_ref().map_or(0, |d| d.net.num_params())];
+        if let (Some(disc), Some(amp), Some(source)) = (&self.disc, &b.amp, expert) {
+            let policy = match replay {
+                Some(r) if r.len > 0 => r.sample(n, rng),
+                _ => amp.gather_rows(idx),
+            };
+            let reference = source.sample(n, rng).map_err(|e| LearnError::Env(format!("expert source: {e}")))?;
+            reference.expect_cols(amp.cols, "expert windows from ExpertSource::sample")?;
+            stats.disc = disc.loss_and_grad(reference, policy, &mut g_disc)?;
+        }
+        let mut g_critic = g_critic;
+        let losses_finite = [stats.surrogate, stats.value, stats.l2c2_policy, stats.l2c2_value, stats.disc.loss, stats.disc.penalty]
+            .iter()
+            .all(|v| v.is_finite());
+        let norm = clip_grad_norm(&mut [&mut g_actor, &mut g_std, &mut g_critic], ppo.max_grad_norm);
+        stats.grad_norm = norm as f64;
+        if !losses_finite || !norm.is_finite() || g_disc.iter().any(|g| !g.is_finite()) {
+            stats.skipped_steps = 1;
+            tracing::warn!(kl, norm, "non-finite loss or gradient: minibatch step skipped");
+            return Ok(stats);
+        }
+        let lr = self.lr;
+        self.opt.actor.step(self.ac.actor.params_mut(), &g_actor, lr);
+        self.opt.std.step(&mut self.ac.std, &g_std, lr);
+        self.opt.critic.step(self.ac.critic.params_mut(), &g_critic, lr);
+        if let Some(disc) = &mut self.disc {
+            let dlr = match cfg.amp.optimizer {
+                DiscOptimizer::Shared => lr,
+                DiscOptimizer::Own => cfg.amp.learning_rate,
+            };
+            let head = disc.net.head_range();
+            let (trunk_p, head_p) = disc.net.params_mut().split_at_mut(head.start);
+            let (trunk_g, head_g) = g_disc.split_at(head.start);
+            self.opt.disc_trunk.step(trunk_p, trunk_g, dlr);
+            self.opt.disc_head.step(head_p, head_g, dlr);
+        }
+        Ok(stats)
+    }
+
+    /// Value loss (+ L2C2 value term) gradients of the critic.
+    fn critic_grads(
+        &self,
+        cfg: &LearnConfig,
+        b: &RolloutBatch,
+        idx: &[usize],
+        next_idx: &[usize],
+        u: &[f32],
+        stats: &mut UpdateStats,
+    ) -> Result<Vec<f32>, LearnError> {
+        let critic: &Mlp = &self.ac.critic;
+        let heads = critic.spec().output;
+        let n = idx.len();
+        let cache = critic.forward(b.critic_obs.gather_rows(idx))?;
+        let values = &cache.output().data;
+        let old = b.values.gather_rows(idx);
+        let ret = b.returns.gather_rows(idx);
+        let (vl, gv) = value_loss(values, &old.data, &ret.data, cfg.ppo.value_clip.map(f64::from), cfg.ppo.value_coef as f64);
+        stats.value = vl;
+        let mut g = vec![0.0f32; critic.num_params()];
+        let mut dv = Matrix { rows: n, cols: heads, data: gv };
+        if cfg.l2c2.enabled {
+            let cm = critic.forward(mix(&b.critic_obs, idx, next_idx, u))?;
+            let (l, ga, gb) = smoothness_loss(values, &cm.output().data, cfg.l2c2.value_coef as f64);
+            stats.l2c2_value = l;
+            dv.data.iter_mut().zip(&ga).for_each(|(d, g)| *d += g);
+            critic.backward(&cm, &Matrix { rows: n, cols: heads, data: gb }, &mut g, false)?;
+        }
+        critic.backward(&cache, &dv, &mut g, false)?;
+        Ok(g)
+    }
+}
+
+/// `o + u·(o_next − o)` row by row (L2C2's mixed observation; `u` already masked by not-done).
+fn mix(obs: &Matrix, idx: &[usize], next_idx: &[usize], u: &[f32]) -> Matrix {
+    let mut out = Matrix::zeros(idx.len(), obs.cols);
+    for (k, (&i, &j)) in idx.iter().zip(next_idx).enumerate() {
+        let (a, b) = (obs.row(i), obs.row(j));
+        for ((o, x), y) in out.row_mut(k).iter_mut().zip(a).zip(b) {
+            *o = x + u[k] * (y - x);
+        }
+    }
+    out
+}

@@ -1,0 +1,118 @@
+//! Reward composition: from the env's unweighted terms and the style reward to the reward
+//! channels the critic(s) learn and the coefficients that combine them.
+//!
+//! Channels: the *env* channel `r_E` and the *style* channel `r_S`; the total reward is
+//! `r = α_E·r_E + α_S·r_S`.
+//! * Paper: `r_E = w_G Σ_task wᵢrᵢ + w_R Σ_reg wᵢrᵢ`, `α_E = 1`, `α_S = w_S`.
+//! * Release: `r_E = Σᵢ wᵢ·dt·rᵢ`, `α_E = 1 − c`, `α_S = c`.
+//!
+//! A single critic learns the total; the dual critic learns the two channels separately and the
+//! advantages are combined with the same α.
+
+use crate::config::{Composition, RewardConfig};
+use crate::env::{EnvSpec, RewardGroup};
+use crate::error::LearnError;
+
+/// Per-term weights aligned with the env's reward columns, and the composition rule.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RewardComposer {
+    composition: Composition,
+    /// Effective per-term factor applied to column i in the env channel.
+    factors: Vec<f32>,
+}
+
+impl RewardComposer {
+    /// Aligns the config's weights with the env's terms; every term needs a weight and every
+    /// weight a term.
+    pub fn new(cfg: &RewardConfig, spec: &EnvSpec) -> Result<Self, LearnError> {
+        for name in cfg.weights.keys() {
+            if !spec.reward_terms.iter().any(|t| &t.name == name) {
+                let known: Vec<_> = spec.reward_terms.iter().map(|t| t.name.as_str()).collect();
+                return Err(LearnError::config(&format!("reward.weights.{name}"), name, &format!("not a reward term of this env (terms: {known:?})")));
+            }
+        }
+        let mut factors = Vec::with_capacity(spec.reward_terms.len());
+        for t in &spec.reward_terms {
+            let w = *cfg.weights.get(&t.name).ok_or_else(|| {
+                LearnError::config(&format!("reward.weights.{}", t.name), "missing", "every reward term of the env needs a weight")
+            })?;
+            factors.push(match cfg.composition {
+                Composition::Paper => w * match t.group {
+                    RewardGroup::Task => cfg.task_weight,
+                    RewardGroup::Regularization => cfg.regularization_weight,
+                },
+                Composition::Release => w * spec.dt,
+            });
+        }
+        Ok(Self { composition: cfg.composition, factors })
+    }
+
+    /// The env channel `r_E` from one env's unweighted terms.
+    pub fn env_reward(&self, terms: &[f32]) -> f32 {
+        terms.iter().zip(&self.factors).map(|(r, f)| r * f).sum()
+    }
+
+    /// The weighted value of each term (for logging), same order as the terms.
+    pub fn weighted_terms<'a>(&'a self, terms: &'a [f32]) -> impl Iterator<Item = f32> + 'a {
+        terms.iter().zip(&self.factors).map(|(r, f)| r * f)
+    }
+
+    /// `(α_E, α_S)` for style weight `w` (w_S in the paper, c in the release).
+    pub fn channel_coefs(&self, w: f32) -> (f32, f32) {
+        match self.composition {
+            Composition::Paper => (1.0, w),
+            Composition::Release => (1.0 - w, w),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::{LearnConfig, Profile};
+    use crate::env::{ObsSchema, RewardTerm};
+
+    fn spec() -> EnvSpec {
+        EnvSpec {
+            actor_obs: ObsSchema::new([("x", 1)]),
+            critic_obs: ObsSchema::new([("x", 1)]),
+            action_dim: 1,
+            amp_obs: None,
+            reward_terms: vec![
+                RewardTerm { name: "reach".into(), group: RewardGroup::Task },
+                RewardTerm { name: "torque".into(), group: RewardGroup::Regularization },
+            ],
+            info_names: vec![],
+            dt: 0.02,
+        }
+    }
+
+    /// r = 0.7·(2·1.5) + 0.7·(−0.1·4) + 0.3·0.8 (paper) and 0.3·0.8 + 0.7·(2·.02·1.5 − .1·.02·4).
+    #[test]
+    fn both_compositions_match_hand_computed_totals() {
+        let terms = [1.5f32, 4.0];
+        for (profile, want) in [
+            (Profile::Paper, 0.7 * 3.0 + 0.7 * -0.4 + 0.3 * 0.8),
+            (Profile::Official, 0.3 * 0.8 + 0.7 * (0.06 - 0.008)),
+        ] {
+            let mut cfg = LearnConfig::for_profile(profile).reward;
+            cfg.weights = [("reach".to_string(), 2.0), ("torque".to_string(), -0.1)].into();
+            let c = RewardComposer::new(&cfg, &spec()).unwrap();
+            let (ae, as_) = c.channel_coefs(0.3);
+            let total = ae * c.env_reward(&terms) + as_ * 0.8;
+            assert!((total - want).abs() < 1e-6, "{profile:?}: {total} vs {want}");
+        }
+    }
+
+    #[test]
+    fn missing_and_unknown_weights_are_named() {
+        let mut cfg = LearnConfig::default().reward;
+        cfg.weights = [("reach".to_string(), 1.0)].into();
+        let e = RewardComposer::new(&cfg, &spec()).unwrap_err().to_string();
+        assert!(e.contains("reward.weights.torque"), "{e}");
+        cfg.weights.insert("torque".into(), 1.0);
+        cfg.weights.insert("jump".into(), 1.0);
+        let e = RewardComposer::new(&cfg, &spec()).unwrap_err().to_string();
+        assert!(e.contains("reward.weights.jump"), "{e}");
+    }
+}

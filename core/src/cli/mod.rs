@@ -1,0 +1,72 @@
+//! The `physhsi` command line, as a library: parsing, dispatch and exit codes.
+//!
+//! Exit status: 0 on success, 1 when a command fails, 2 for usage errors (including an unknown
+//! task name, whose message lists the registered tasks).
+
+use crate::task::{UnknownTask, registered_tasks};
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// `physhsi`: train, evaluate and deploy natural humanoid–scene interaction skills for the G1.
+#[derive(Debug, Parser)]
+#[command(name = "physhsi", version, about)]
+pub struct Cli {
+    /// Log filter (tracing `EnvFilter` syntax), e.g. `info` or `physhsi_core=debug`.
+    #[arg(long, global = true, default_value = "info", env = "PHYSHSI_LOG")]
+    pub log: String,
+    /// The command.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The top-level commands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// List the registered tasks with a one-line description each.
+    List,
+}
+
+/// Parses the process arguments, runs the command and returns the exit status.
+pub fn run() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(err) => {
+            let _ = err.print();
+            return if err.use_stderr() { ExitCode::from(2) } else { ExitCode::SUCCESS };
+        }
+    };
+    init_logging(&cli.log);
+    match execute(cli.command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            if err.downcast_ref::<UnknownTask>().is_some() { ExitCode::from(2) } else { ExitCode::from(1) }
+        }
+    }
+}
+
+fn init_logging(filter: &str) {
+    let filter = tracing_subscriber::EnvFilter::try_new(filter)
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
+    let _ = tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).try_init();
+}
+
+fn execute(command: Command) -> anyhow::Result<()> {
+    match command {
+        Command::List => {
+            list_tasks();
+            Ok(())
+        }
+    }
+}
+
+fn list_tasks() {
+    let tasks = registered_tasks();
+    if tasks.is_empty() {
+        println!("no tasks are registered (a binary must name each task crate it links)");
+    }
+    let width = tasks.iter().map(|t| t.name.len()).max().unwrap_or(0);
+    for t in tasks {
+        println!("{:width$}  {}", t.name, t.description);
+    }
+}

@@ -1,0 +1,301 @@
+//! Layered TOML configuration: profile defaults, then a config file, then `--set` overrides.
+//!
+//! Every configurable part of the framework (simulator, randomization, learner, task) owns a
+//! serde struct with defaults for each [`Profile`]. The run's effective config is built as one
+//! TOML table: the defaults of the chosen profile, with the user's file merged on top and then
+//! each `--set key.path=value`. Merging is strict: a key that the defaults do not have is a typo
+//! and an error that lists the keys that do exist, and a value of the wrong type is an error that
+//! names the expected type. The merged table is what gets printed, written into checkpoints and
+//! deserialized by the owners.
+
+use crate::profile::Profile;
+use std::path::{Path, PathBuf};
+use toml::{Table, Value};
+
+/// Why a configuration could not be built.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    /// The config file could not be read.
+    #[error("cannot read config file {path}: {source}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The config file is not valid TOML.
+    #[error("config file {path} is not valid TOML: {message}")]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// The parser's message (with line and column).
+        message: String,
+    },
+    /// A key that the defaults do not have.
+    #[error("{source_name}: unknown config key `{key}`; known keys{at}: {known}")]
+    UnknownKey {
+        /// Where the key came from (a file path or `--set`).
+        source_name: String,
+        /// The full dotted key.
+        key: String,
+        /// " in `section`" or empty at the top level.
+        at: String,
+        /// Comma-separated known keys at that level.
+        known: String,
+    },
+    /// A value of the wrong type.
+    #[error("{source_name}: config key `{key}` = {value} has type {found}, expected {expected}")]
+    WrongType {
+        /// Where the value came from.
+        source_name: String,
+        /// The full dotted key.
+        key: String,
+        /// The offending value, as TOML.
+        value: String,
+        /// Its type.
+        found: &'static str,
+        /// The type of the default.
+        expected: &'static str,
+    },
+    /// A `--set` expression that is not `key.path=value`.
+    #[error("bad --set `{expr}`: {why} (expected `key.path=value`, e.g. `learn.ppo.learning_rate=3e-4`)")]
+    BadSet {
+        /// The expression as given.
+        expr: String,
+        /// What is wrong with it.
+        why: &'static str,
+    },
+    /// The merged table does not deserialize into its owner's struct.
+    #[error("config section `{section}` is invalid: {message}")]
+    Invalid {
+        /// The section (e.g. `sim`).
+        section: String,
+        /// The deserializer's message.
+        message: String,
+    },
+    /// The profile named in the file or on the command line is unknown.
+    #[error(transparent)]
+    Profile(#[from] crate::profile::UnknownProfile),
+}
+
+fn type_name(v: &Value) -> &'static str {
+    match v {
+        Value::String(_) => "string",
+        Value::Integer(_) => "integer",
+        Value::Float(_) => "float",
+        Value::Boolean(_) => "boolean",
+        Value::Datetime(_) => "datetime",
+        Value::Array(_) => "array",
+        Value::Table(_) => "table",
+    }
+}
+
+fn join_key(prefix: &str, key: &str) -> String {
+    if prefix.is_empty() { key.to_string() } else { format!("{prefix}.{key}") }
+}
+
+/// Checks that `new` may replace `old` and returns the value to store (integers are accepted
+/// where the default is a float and stored as floats).
+fn coerce(old: &Value, new: &Value, key: &str, source_name: &str) -> Result<Value, ConfigError> {
+    match (old, new) {
+        (Value::Float(_), Value::Integer(i)) => Ok(Value::Float(*i as f64)),
+        (a, b) if std::mem::discriminant(a) == std::mem::discriminant(b) => Ok(new.clone()),
+        _ => Err(ConfigError::WrongType {
+            source_name: source_name.to_string(),
+            key: key.to_string(),
+            value: new.to_string(),
+            found: type_name(new),
+            expected: type_name(old),
+        }),
+    }
+}
+
+/// Merges `overlay` into `base` strictly: every key of `overlay` must exist in `base` with a
+/// value of the same type; tables merge recursively, everything else is replaced. An empty table
+/// in `base` is open: it accepts any keys (for free-form sections).
+pub fn merge_strict(base: &mut Table, overlay: &Table, prefix: &str, source_name: &str) -> Result<(), ConfigError> {
+    let open = base.is_empty();
+    for (key, new) in overlay {
+        let full = join_key(prefix, key);
+        match base.get_mut(key) {
+            Some(Value::Table(sub)) => match new {
+                Value::Table(new_sub) => merge_strict(sub, new_sub, &full, source_name)?,
+                other => {
+                    return Err(ConfigError::WrongType {
+                        source_name: source_name.to_string(),
+                        key: full,
+                        value: other.to_string(),
+                        found: type_name(other),
+                        expected: "table",
+                    });
+                }
+            },
+            Some(old) => *old = coerce(old, new, &full, source_name)?,
+            None if open => {
+                base.insert(key.clone(), new.clone());
+            }
+            None => {
+                let mut known: Vec<&str> = base.keys().map(String::as_str).collect();
+                known.sort_unstable();
+                return Err(ConfigError::UnknownKey {
+                    source_name: source_name.to_string(),
+                    key: full,
+                    at: if prefix.is_empty() { String::new() } else { format!(" in `{prefix}`") },
+                    known: known.join(", "),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Parses one `--set key.path=value` expression. The value is read as a TOML value
+/// (`3`, `0.5`, `true`, `[1, 2]`, `"text"`); anything that is not valid TOML is taken as a string.
+pub fn parse_set(expr: &str) -> Result<(String, Value), ConfigError> {
+    let bad = |why| ConfigError::BadSet { expr: expr.to_string(), why };
+    let (key, raw) = expr.split_once('=').ok_or_else(|| bad("no `=`"))?;
+    let key = key.trim();
+    if key.is_empty() || key.split('.').any(|part| part.trim().is_empty()) {
+        return Err(bad("empty key or key segment"));
+    }
+    let raw = raw.trim();
+    let value = format!("v = {raw}")
+        .parse::<Table>()
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| Value::String(raw.to_string()));
+    Ok((key.to_string(), value))
+}
+
+/// Turns a dotted key and value into a nested table (`a.b=1` → `{a = {b = 1}}`).
+pub fn nest(key: &str, value: Value) -> Table {
+    let mut parts: Vec<&str> = key.split('.').map(str::trim).collect();
+    let last = parts.pop().unwrap_or_default();
+    let mut table = Table::new();
+    table.insert(last.to_string(), value);
+    for part in parts.into_iter().rev() {
+        let mut outer = Table::new();
+        outer.insert(part.to_string(), Value::Table(table));
+        table = outer;
+    }
+    table
+}
+
+/// Reads and parses a TOML config file.
+pub fn read_file(path: &Path) -> Result<Table, ConfigError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read { path: path.to_path_buf(), source })?;
+    text.parse::<Table>().map_err(|e| ConfigError::Parse { path: path.to_path_buf(), message: e.to_string() })
+}
+
+/// The profile requested by a config file's top-level `profile` key and the `--set profile=…`
+/// overrides (the last one wins), falling back to `fallback`.
+pub fn requested_profile(file: Option<&Table>, sets: &[(String, Value)], fallback: Profile) -> Result<Profile, ConfigError> {
+    let mut profile = fallback;
+    if let Some(Value::String(name)) = file.and_then(|t| t.get("profile")) {
+        profile = name.parse()?;
+    }
+    for (key, value) in sets {
+        if key == "profile" {
+            match value {
+                Value::String(name) => profile = name.parse()?,
+                other => return Err(crate::profile::UnknownProfile(other.to_string()).into()),
+            }
+        }
+    }
+    Ok(profile)
+}
+
+/// Converts any serializable defaults struct into a TOML table.
+pub fn to_table<T: serde::Serialize>(section: &str, value: &T) -> Result<Table, ConfigError> {
+    Table::try_from(value).map_err(|e| ConfigError::Invalid { section: section.to_string(), message: e.to_string() })
+}
+
+/// Deserializes one section of the merged table into its owner's struct.
+pub fn section<T: serde::de::DeserializeOwned>(table: &Table, name: &str) -> Result<T, ConfigError> {
+    let value = table.get(name).cloned().unwrap_or_else(|| Value::Table(Table::new()));
+    value.try_into().map_err(|e: toml::de::Error| ConfigError::Invalid { section: name.to_string(), message: e.to_string() })
+}
+
+/// Builds the effective table: `defaults`, then the file (if any), then every `--set`.
+pub fn layered(defaults: Table, file: Option<(&Path, &Table)>, sets: &[(String, Value)]) -> Result<Table, ConfigError> {
+    let mut table = defaults;
+    if let Some((path, file_table)) = file {
+        merge_strict(&mut table, file_table, "", &path.display().to_string())?;
+    }
+    for (key, value) in sets {
+        merge_strict(&mut table, &nest(key, value.clone()), "", "--set")?;
+    }
+    Ok(table)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn defaults() -> Table {
+        r#"
+            profile = "paper"
+            seed = 1
+            [learn]
+            learning_rate = 0.001
+            epochs = 5
+            [learn.ppo]
+            clip = 0.2
+            [task.extra]
+        "#
+        .parse()
+        .unwrap()
+    }
+
+    #[test]
+    fn set_overrides_nested_keys_and_coerces_integers_to_floats() {
+        let sets = vec![parse_set("learn.ppo.clip=1").unwrap(), parse_set("learn.epochs = 3").unwrap()];
+        let t = layered(defaults(), None, &sets).unwrap();
+        assert_eq!(t["learn"]["ppo"]["clip"].as_float(), Some(1.0));
+        assert_eq!(t["learn"]["epochs"].as_integer(), Some(3));
+    }
+
+    #[test]
+    fn unknown_keys_are_named_with_the_known_ones() {
+        let err = layered(defaults(), None, &[parse_set("learn.learnig_rate=0.1").unwrap()]).unwrap_err().to_string();
+        assert!(err.contains("learn.learnig_rate"), "{err}");
+        assert!(err.contains("learning_rate"), "{err}");
+        assert!(err.contains("--set"), "{err}");
+    }
+
+    #[test]
+    fn wrong_types_name_the_expected_type() {
+        let err = layered(defaults(), None, &[parse_set("learn.epochs=fast").unwrap()]).unwrap_err().to_string();
+        assert!(err.contains("learn.epochs") && err.contains("expected integer") && err.contains("string"), "{err}");
+    }
+
+    #[test]
+    fn file_layer_names_the_file_in_errors() {
+        let file: Table = "[learn]\nbatch = 3\n".parse().unwrap();
+        let err = layered(defaults(), Some((Path::new("my.toml"), &file)), &[]).unwrap_err().to_string();
+        assert!(err.contains("my.toml") && err.contains("learn.batch"), "{err}");
+    }
+
+    #[test]
+    fn open_tables_accept_any_key() {
+        let t = layered(defaults(), None, &[parse_set("task.extra.anything=[1, 2]").unwrap()]).unwrap();
+        assert_eq!(t["task"]["extra"]["anything"].as_array().map(Vec::len), Some(2));
+    }
+
+    #[test]
+    fn bad_set_expressions_are_rejected() {
+        assert!(parse_set("nokey").is_err());
+        assert!(parse_set("=3").is_err());
+        assert!(parse_set("a..b=3").is_err());
+        assert_eq!(parse_set("a=hello").unwrap().1, Value::String("hello".into()));
+    }
+
+    #[test]
+    fn profile_is_taken_from_file_then_sets() {
+        let file: Table = "profile = \"official\"\n".parse().unwrap();
+        assert_eq!(requested_profile(Some(&file), &[], Profile::Paper).unwrap(), Profile::Official);
+        let sets = vec![parse_set("profile=paper").unwrap()];
+        assert_eq!(requested_profile(Some(&file), &sets, Profile::Official).unwrap(), Profile::Paper);
+        assert!(requested_profile(None, &[parse_set("profile=fancy").unwrap()], Profile::Paper).is_err());
+    }
+}
