@@ -113,7 +113,12 @@ fn coerce(old: &Value, new: &Value, key: &str, source_name: &str) -> Result<Valu
 /// Merges `overlay` into `base` strictly: every key of `overlay` must exist in `base` with a
 /// value of the same type; tables merge recursively, everything else is replaced. An empty table
 /// in `base` is open: it accepts any keys (for free-form sections).
-pub fn merge_strict(base: &mut Table, overlay: &Table, prefix: &str, source_name: &str) -> Result<(), ConfigError> {
+pub fn merge_strict(
+    base: &mut Table,
+    overlay: &Table,
+    prefix: &str,
+    source_name: &str,
+) -> Result<(), ConfigError> {
     let open = base.is_empty();
     for (key, new) in overlay {
         let full = join_key(prefix, key);
@@ -183,13 +188,18 @@ pub fn nest(key: &str, value: Value) -> Table {
 
 /// Reads and parses a TOML config file.
 pub fn read_file(path: &Path) -> Result<Table, ConfigError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read { path: path.to_path_buf(), source })?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|source| ConfigError::Read { path: path.to_path_buf(), source })?;
     text.parse::<Table>().map_err(|e| ConfigError::Parse { path: path.to_path_buf(), message: e.to_string() })
 }
 
 /// The profile requested by a config file's top-level `profile` key and the `--set profile=…`
 /// overrides (the last one wins), falling back to `fallback`.
-pub fn requested_profile(file: Option<&Table>, sets: &[(String, Value)], fallback: Profile) -> Result<Profile, ConfigError> {
+pub fn requested_profile(
+    file: Option<&Table>,
+    sets: &[(String, Value)],
+    fallback: Profile,
+) -> Result<Profile, ConfigError> {
     let mut profile = fallback;
     if let Some(Value::String(name)) = file.and_then(|t| t.get("profile")) {
         profile = name.parse()?;
@@ -207,17 +217,25 @@ pub fn requested_profile(file: Option<&Table>, sets: &[(String, Value)], fallbac
 
 /// Converts any serializable defaults struct into a TOML table.
 pub fn to_table<T: serde::Serialize>(section: &str, value: &T) -> Result<Table, ConfigError> {
-    Table::try_from(value).map_err(|e| ConfigError::Invalid { section: section.to_string(), message: e.to_string() })
+    Table::try_from(value)
+        .map_err(|e| ConfigError::Invalid { section: section.to_string(), message: e.to_string() })
 }
 
 /// Deserializes one section of the merged table into its owner's struct.
 pub fn section<T: serde::de::DeserializeOwned>(table: &Table, name: &str) -> Result<T, ConfigError> {
     let value = table.get(name).cloned().unwrap_or_else(|| Value::Table(Table::new()));
-    value.try_into().map_err(|e: toml::de::Error| ConfigError::Invalid { section: name.to_string(), message: e.to_string() })
+    value.try_into().map_err(|e: toml::de::Error| ConfigError::Invalid {
+        section: name.to_string(),
+        message: e.to_string(),
+    })
 }
 
 /// Builds the effective table: `defaults`, then the file (if any), then every `--set`.
-pub fn layered(defaults: Table, file: Option<(&Path, &Table)>, sets: &[(String, Value)]) -> Result<Table, ConfigError> {
+pub fn layered(
+    defaults: Table,
+    file: Option<(&Path, &Table)>,
+    sets: &[(String, Value)],
+) -> Result<Table, ConfigError> {
     let mut table = defaults;
     if let Some((path, file_table)) = file {
         merge_strict(&mut table, file_table, "", &path.display().to_string())?;
@@ -257,7 +275,9 @@ mod tests {
 
     #[test]
     fn unknown_keys_are_named_with_the_known_ones() {
-        let err = layered(defaults(), None, &[parse_set("learn.learnig_rate=0.1").unwrap()]).unwrap_err().to_string();
+        let err = layered(defaults(), None, &[parse_set("learn.learnig_rate=0.1").unwrap()])
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("learn.learnig_rate"), "{err}");
         assert!(err.contains("learning_rate"), "{err}");
         assert!(err.contains("--set"), "{err}");
@@ -265,8 +285,12 @@ mod tests {
 
     #[test]
     fn wrong_types_name_the_expected_type() {
-        let err = layered(defaults(), None, &[parse_set("learn.epochs=fast").unwrap()]).unwrap_err().to_string();
-        assert!(err.contains("learn.epochs") && err.contains("expected integer") && err.contains("string"), "{err}");
+        let err =
+            layered(defaults(), None, &[parse_set("learn.epochs=fast").unwrap()]).unwrap_err().to_string();
+        assert!(
+            err.contains("learn.epochs") && err.contains("expected integer") && err.contains("string"),
+            "{err}"
+        );
     }
 
     #[test]

@@ -144,7 +144,7 @@ impl Learner {
                 perm.swap(i, rng.random_range(0..=i));
             }
             for chunk in perm.chunks_exact(mb) {
-                let s = self.minibatch_step(cfg, batch, chunk, expert.as_deref_mut(), replay, rng)?;
+                let s = self.minibatch_step(cfg, batch, chunk, &mut expert, replay, rng)?;
                 steps += 1;
                 sum.surrogate += s.surrogate;
                 sum.value += s.value;
@@ -187,7 +187,7 @@ impl Learner {
         cfg: &LearnConfig,
         b: &RolloutBatch,
         idx: &[usize],
-        expert: Option<&mut dyn ExpertSource>,
+        expert: &mut Option<&mut dyn ExpertSource>,
         replay: Option<&ReplayBuffer>,
         rng: &mut ChaCha8Rng,
     ) -> Result<UpdateStats, LearnError> {
@@ -245,7 +245,7 @@ impl Learner {
         self.ac.actor.backward(&cache, &d_mean, &mut g_actor, false)?;
         let g_critic = self.critic_grads(cfg, b, idx, &next_idx, &u, &mut stats)?;
         let mut g_disc = vec![0.0f32; self.disc.as_ref().map_or(0, |d| d.net.num_params())];
-        if let (Some(disc), Some(amp), Some(source)) = (&self.disc, &b.amp, expert) {
+        if let (Some(disc), Some(amp), Some(source)) = (&self.disc, &b.amp, expert.as_deref_mut()) {
             let policy = match replay {
                 Some(r) if r.len > 0 => r.sample(n, rng),
                 _ => amp.gather_rows(idx),

@@ -96,8 +96,15 @@ enum Kind {
     TorqueLimits,
 }
 
-const ALL_KINDS: [Kind; 7] =
-    [Kind::DofVel, Kind::DofAcc, Kind::Torques, Kind::ActionRate, Kind::DofPosLimits, Kind::DofVelLimits, Kind::TorqueLimits];
+const ALL_KINDS: [Kind; 7] = [
+    Kind::DofVel,
+    Kind::DofAcc,
+    Kind::Torques,
+    Kind::ActionRate,
+    Kind::DofPosLimits,
+    Kind::DofVelLimits,
+    Kind::TorqueLimits,
+];
 
 impl Kind {
     fn name(self) -> &'static str {
@@ -247,7 +254,8 @@ mod tests {
         assert_eq!(weight(&paper, "action_rate"), -0.03);
         assert_eq!(weight(&paper, "dof_pos_limits"), -5.0);
         assert_eq!(weight(&paper, "dof_vel_limits"), -1e-3);
-        let official = term_values(&RegularizationConfig::for_profile(Profile::Official), &resting_snapshot());
+        let official =
+            term_values(&RegularizationConfig::for_profile(Profile::Official), &resting_snapshot());
         assert_eq!(weight(&official, "torque_limits"), -0.03);
         for w in regularization_rewards(&RegularizationConfig::for_profile(Profile::Paper), limits()) {
             assert_eq!(w.term.group(), RewardGroup::Regularization);

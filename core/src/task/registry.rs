@@ -51,16 +51,18 @@ pub fn registered_tasks() -> Vec<&'static TaskRegistration> {
 /// The registration named `name`, or an error listing the registered ones.
 pub fn find_task(name: &str) -> Result<&'static TaskRegistration, UnknownTask> {
     let tasks = registered_tasks();
-    tasks.iter().copied().find(|t| t.name == name).ok_or_else(|| UnknownTask {
-        name: name.to_string(),
-        known: tasks.iter().map(|t| t.name).collect(),
-    })
+    tasks
+        .iter()
+        .copied()
+        .find(|t| t.name == name)
+        .ok_or_else(|| UnknownTask { name: name.to_string(), known: tasks.iter().map(|t| t.name).collect() })
 }
 
 /// Names registered more than once (each is a packaging mistake: two crates claim one name).
 pub fn duplicate_names() -> Vec<&'static str> {
     let tasks = registered_tasks();
-    let mut dups: Vec<&'static str> = tasks.windows(2).filter(|w| w[0].name == w[1].name).map(|w| w[0].name).collect();
+    let mut dups: Vec<&'static str> =
+        tasks.windows(2).filter(|w| w[0].name == w[1].name).map(|w| w[0].name).collect();
     dups.dedup();
     dups
 }

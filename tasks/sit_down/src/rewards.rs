@@ -1,0 +1,328 @@
+//! The sit_down task rewards: r_loco (walk to the chair) and r_sit (sit on it), paper and release.
+//!
+//! Paper (appendix "Sit Down and Lie Down", with r_loco from "Carry Box"):
+//! - r_loco = 1.5 if d_xy < 0.7, else 1.0·exp(−5(0.85 − d*·v_xy)²) + 0.5·exp(−0.75|Δθ(d*, d_b)|);
+//! - r_sit = 0 if d_xy > 0.7, else exp(−3‖p_o − p_b‖) + exp(−5(p_o,z − p_b,z)) + exp(−0.75|Δθ(d_o, d_b)|).
+//!
+//! Two printed details contradict the stated intent, and both are implemented as intended with
+//! the literal form selectable:
+//! - **height term**: as printed, exp(−5(p_o,z − p_b,z)) has no absolute value; since the pelvis
+//!   is above the seat, the exponent is positive and grows the higher the pelvis is, so a robot
+//!   standing beside the chair (pelvis 0.35 m above the seat) earns e^1.75 ≈ 5.8 while a seated
+//!   one earns less — it rewards *not* sitting. The default is exp(−5|p_o,z − p_b,z|), as the
+//!   release does ([`HeightTerm::Absolute`]); [`HeightTerm::LiteralSigned`] keeps the printed one.
+//! - **yaw error**: Δθ(a, b) = atan2(a) − atan2(b) is printed without wrapping, so two almost equal
+//!   headings on either side of ±π get an error near 2π. The default wraps it to (−π, π]
+//!   ([`YawError::Wrapped`]); [`YawError::Literal`] keeps the unwrapped difference.
+//!
+//! Release (spec §4.3): loco_task uses heading weight 1.0 and saturates at 2.0; sitDown_task =
+//! F + exp(−3‖p_pc − p_chair‖) + H_s + exp(−0.75|wrap(ψ − ψ_chair)|) with the pelvis-contact
+//! point p_pc, F = 1 − d_xy/0.7 (1 below 0.3 m) and the height term only within 0.3 m.
+
+use physhsi_core::task::{Reward, RewardGroup, Snapshot};
+use physhsi_math::{Vec3, heading, wrap_angle};
+use serde::{Deserialize, Serialize};
+
+/// How the r_sit height term treats the height difference.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HeightTerm {
+    /// exp(−5|p_o,z − p_b,z|): the intent (and the release).
+    Absolute,
+    /// exp(−5(p_o,z − p_b,z)) exactly as printed; rewards standing tall next to the chair.
+    LiteralSigned,
+}
+
+/// How yaw errors are measured.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum YawError {
+    /// Wrapped to (−π, π]: the intent.
+    Wrapped,
+    /// atan2(a) − atan2(b) unwrapped, as printed.
+    Literal,
+}
+
+/// Which formulas the sit_down rewards follow.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RewardForm {
+    /// The paper's appendix (with the intent fixes selected by [`HeightTerm`] and [`YawError`]).
+    Paper,
+    /// The released code (spec §4.3).
+    Official,
+}
+
+/// Parameters of the two task terms (`[task.rewards]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SitRewardConfig {
+    /// Paper or release formulas.
+    pub form: RewardForm,
+    /// Height-term form (paper formulas only; the release always uses |·|).
+    pub height_term: HeightTerm,
+    /// Yaw-error form (paper formulas only; the release always wraps).
+    pub yaw_error: YawError,
+    /// Target walking speed toward the chair (0.85 m/s).
+    pub target_speed: f32,
+    /// Distance below which locomotion is done and sitting is rewarded (0.7 m).
+    pub near_distance: f32,
+    /// Weight of r_loco.
+    pub loco_weight: f32,
+    /// Weight of r_sit.
+    pub sit_weight: f32,
+}
+
+impl SitRewardConfig {
+    /// Paper formulas with the intent fixes.
+    pub fn paper() -> Self {
+        Self {
+            form: RewardForm::Paper,
+            height_term: HeightTerm::Absolute,
+            yaw_error: YawError::Wrapped,
+            target_speed: 0.85,
+            near_distance: 0.7,
+            loco_weight: 1.0,
+            sit_weight: 1.0,
+        }
+    }
+
+    /// The release's formulas.
+    pub fn official() -> Self {
+        Self { form: RewardForm::Official, ..Self::paper() }
+    }
+}
+
+/// Name of the chair object in the scene.
+pub const CHAIR: &str = "chair";
+
+/// Chair reference point (seat-surface centre) and heading, read from the snapshot.
+fn chair(s: &Snapshot) -> Option<(Vec3, f32)> {
+    let c = s.object(CHAIR)?;
+    let top = c.pose.pos + c.pose.rot.transform_vector(&Vec3::new(0.0, 0.0, c.half_extents.z));
+    Some((top, heading(&c.pose.rot)))
+}
+
+fn yaw_error(kind: YawError, target: f32, current: f32) -> f32 {
+    match kind {
+        YawError::Wrapped => wrap_angle(target - current),
+        YawError::Literal => target - current,
+    }
+}
+
+/// Walking toward the chair: speed along the direction to it and heading toward it.
+#[derive(Debug, Clone)]
+pub struct LocoReward {
+    cfg: SitRewardConfig,
+}
+
+impl LocoReward {
+    /// The term with `cfg`.
+    pub fn new(cfg: SitRewardConfig) -> Self {
+        Self { cfg }
+    }
+}
+
+impl Reward for LocoReward {
+    fn name(&self) -> &str {
+        "loco"
+    }
+
+    fn group(&self) -> RewardGroup {
+        RewardGroup::Task
+    }
+
+    fn compute(&self, s: &Snapshot) -> f32 {
+        let Some((chair_pos, _)) = chair(s) else { return 0.0 };
+        let to_chair = (chair_pos - s.base.pos).xy();
+        let d_xy = to_chair.norm();
+        let (heading_weight, saturated) = match self.cfg.form {
+            RewardForm::Paper => (0.5, 1.5),
+            RewardForm::Official => (1.0, 2.0),
+        };
+        if d_xy < self.cfg.near_distance {
+            return saturated;
+        }
+        let dir = to_chair / d_xy;
+        let speed = dir.dot(&s.base.lin_vel.xy());
+        let yaw_kind =
+            if self.cfg.form == RewardForm::Official { YawError::Wrapped } else { self.cfg.yaw_error };
+        let err = yaw_error(yaw_kind, dir.y.atan2(dir.x), heading(&s.base.rot));
+        (-5.0 * (self.cfg.target_speed - speed).powi(2)).exp() + heading_weight * (-0.75 * err.abs()).exp()
+    }
+}
+
+/// Sitting on the chair: position, height and heading terms near the chair.
+#[derive(Debug, Clone)]
+pub struct SitReward {
+    cfg: SitRewardConfig,
+}
+
+impl SitReward {
+    /// The term with `cfg`.
+    pub fn new(cfg: SitRewardConfig) -> Self {
+        Self { cfg }
+    }
+}
+
+impl Reward for SitReward {
+    fn name(&self) -> &str {
+        "sit"
+    }
+
+    fn group(&self) -> RewardGroup {
+        RewardGroup::Task
+    }
+
+    fn compute(&self, s: &Snapshot) -> f32 {
+        let Some((seat, chair_yaw)) = chair(s) else { return 0.0 };
+        let d_xy = (seat - s.base.pos).xy().norm();
+        if d_xy > self.cfg.near_distance {
+            return 0.0;
+        }
+        let robot_yaw = heading(&s.base.rot);
+        match self.cfg.form {
+            RewardForm::Paper => {
+                let dz = seat.z - s.base.pos.z;
+                let height = match self.cfg.height_term {
+                    HeightTerm::Absolute => (-5.0 * dz.abs()).exp(),
+                    HeightTerm::LiteralSigned => (-5.0 * dz).exp(),
+                };
+                let err = yaw_error(self.cfg.yaw_error, chair_yaw, robot_yaw);
+                (-3.0 * (seat - s.base.pos).norm()).exp() + height + (-0.75 * err.abs()).exp()
+            }
+            RewardForm::Official => {
+                let pc = s.links.pelvis_contact.pos;
+                let far = if d_xy < 0.3 { 1.0 } else { 1.0 - d_xy / self.cfg.near_distance };
+                let height = if d_xy <= 0.3 { (-5.0 * (seat.z - pc.z).abs()).exp() } else { 0.0 };
+                let err = wrap_angle(robot_yaw - chair_yaw);
+                far + (-3.0 * (pc - seat).norm()).exp() + height + (-0.75 * err.abs()).exp()
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{UnitQuaternion, Vector3};
+    use physhsi_core::task::test_support::resting_snapshot;
+    use physhsi_core::task::{ObjectSnapshot, Pose};
+    use physhsi_math::Quat;
+
+    /// A chair whose seat surface is at (x, y, seat_z), facing +x.
+    fn with_chair(mut s: Snapshot, x: f32, y: f32, seat_z: f32) -> Snapshot {
+        let half = Vec3::new(0.2, 0.2, 0.01);
+        s.objects.push(ObjectSnapshot {
+            name: CHAIR.into(),
+            pose: Pose::new(Vec3::new(x, y, seat_z - half.z), Quat::identity()),
+            lin_vel: Vec3::zeros(),
+            ang_vel: Vec3::zeros(),
+            half_extents: half,
+            enabled: true,
+        });
+        s
+    }
+
+    fn close(a: f32, b: f32) {
+        assert!((a - b).abs() < 1e-4, "{a} != {b}");
+    }
+
+    #[test]
+    fn loco_far_from_the_chair_matches_the_paper_formula() {
+        // Robot at the origin facing +x, walking at 0.5 m/s along +x; chair 3 m ahead at 45°.
+        let mut s = with_chair(resting_snapshot(), 3.0, 3.0, 0.45);
+        s.base.lin_vel = Vec3::new(0.5, 0.0, 0.0);
+        let d = 0.5 * std::f32::consts::FRAC_1_SQRT_2; // speed along the direction to the chair
+        let yaw_err = std::f32::consts::FRAC_PI_4;
+        let want = (-5.0 * (0.85f32 - d).powi(2)).exp() + 0.5 * (-0.75 * yaw_err).exp();
+        close(LocoReward::new(SitRewardConfig::paper()).compute(&s), want);
+        let want_release = (-5.0 * (0.85f32 - d).powi(2)).exp() + 1.0 * (-0.75 * yaw_err).exp();
+        close(LocoReward::new(SitRewardConfig::official()).compute(&s), want_release);
+    }
+
+    #[test]
+    fn loco_saturates_near_the_chair() {
+        let s = with_chair(resting_snapshot(), 0.5, 0.0, 0.45);
+        close(LocoReward::new(SitRewardConfig::paper()).compute(&s), 1.5);
+        close(LocoReward::new(SitRewardConfig::official()).compute(&s), 2.0);
+    }
+
+    #[test]
+    fn sit_is_zero_beyond_the_near_distance() {
+        let s = with_chair(resting_snapshot(), 0.8, 0.0, 0.45);
+        assert_eq!(SitReward::new(SitRewardConfig::paper()).compute(&s), 0.0);
+        assert_eq!(SitReward::new(SitRewardConfig::official()).compute(&s), 0.0);
+    }
+
+    #[test]
+    fn sit_near_the_chair_matches_the_paper_formula() {
+        // Pelvis at (0, 0, 0.8); seat centre 0.3 m ahead at height 0.45; headings equal.
+        let s = with_chair(resting_snapshot(), 0.3, 0.0, 0.45);
+        let dist = (0.3f32 * 0.3 + 0.35 * 0.35).sqrt();
+        let want = (-3.0 * dist).exp() + (-5.0f32 * 0.35).exp() + 1.0;
+        close(SitReward::new(SitRewardConfig::paper()).compute(&s), want);
+    }
+
+    /// The brief's check: which height form rewards sitting. A robot standing next to the chair
+    /// (pelvis 0.35 m above the seat) against one seated on it (pelvis 0.1 m above the seat).
+    #[test]
+    fn the_absolute_height_term_rewards_sitting_and_the_literal_one_rewards_standing() {
+        let seat_z = 0.45;
+        let standing = with_chair(resting_snapshot(), 0.3, 0.0, seat_z); // pelvis z 0.8
+        let mut seated = with_chair(resting_snapshot(), 0.0, 0.0, seat_z);
+        seated.base.pos.z = seat_z + 0.1;
+        let absolute = SitReward::new(SitRewardConfig::paper());
+        let literal = SitReward::new(SitRewardConfig {
+            height_term: HeightTerm::LiteralSigned,
+            ..SitRewardConfig::paper()
+        });
+        assert!(absolute.compute(&seated) > absolute.compute(&standing));
+        assert!(literal.compute(&standing) > literal.compute(&seated));
+        // The literal height term alone: e^{1.75} ≈ 5.75 standing against e^{0.5} ≈ 1.65 seated.
+        let lit_height_standing = literal.compute(&standing) - ((-3.0 * (0.3f32.hypot(0.35))).exp() + 1.0);
+        close(lit_height_standing, 1.75f32.exp());
+        // The release, which measures at the pelvis-contact point, also rewards sitting.
+        let release = SitReward::new(SitRewardConfig::official());
+        let mut seated_release = seated.clone();
+        seated_release.links.pelvis_contact.pos = seated.base.pos - Vec3::new(0.0, 0.0, 0.1);
+        let mut standing_release = standing.clone();
+        standing_release.links.pelvis_contact.pos = standing.base.pos - Vec3::new(0.0, 0.0, 0.15);
+        assert!(release.compute(&seated_release) > release.compute(&standing_release));
+    }
+
+    #[test]
+    fn sit_release_form_matches_spec_4_3() {
+        // d_xy = 0.2 (< 0.3): F = 1, height term active. Pelvis contact 0.05 above the seat.
+        let mut s = with_chair(resting_snapshot(), 0.2, 0.0, 0.45);
+        s.base.pos.z = 0.65;
+        s.links.pelvis_contact.pos = Vec3::new(0.0, 0.0, 0.5);
+        let yaw = 0.4f32;
+        s.base.rot = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw);
+        let dist = (0.2f32 * 0.2 + 0.05 * 0.05).sqrt();
+        let want = 1.0 + (-3.0 * dist).exp() + (-5.0f32 * 0.05).exp() + (-0.75 * yaw).exp();
+        close(SitReward::new(SitRewardConfig::official()).compute(&s), want);
+        // d_xy = 0.5: F = 1 − 0.5/0.7, no height term.
+        let mut far = with_chair(resting_snapshot(), 0.5, 0.0, 0.45);
+        far.links.pelvis_contact.pos = Vec3::new(0.0, 0.0, 0.5);
+        let dist = (0.5f32 * 0.5 + 0.05 * 0.05).sqrt();
+        let want = (1.0 - 0.5 / 0.7) + (-3.0 * dist).exp() + 1.0;
+        close(SitReward::new(SitRewardConfig::official()).compute(&far), want);
+    }
+
+    #[test]
+    fn the_wrapped_yaw_error_treats_headings_across_pi_as_close() {
+        // Robot facing 179°, chair facing −179°: 2° apart. Wrapped ≈ 0.035 rad, literal ≈ 6.25.
+        let mut s = with_chair(resting_snapshot(), -0.3, 0.0, 0.45);
+        s.base.rot = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 179f32.to_radians());
+        s.objects[0].pose.rot = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), -179f32.to_radians());
+        let wrapped = SitReward::new(SitRewardConfig::paper()).compute(&s);
+        let literal =
+            SitReward::new(SitRewardConfig { yaw_error: YawError::Literal, ..SitRewardConfig::paper() })
+                .compute(&s);
+        let yaw_term_wrapped = (-0.75 * 2f32.to_radians()).exp();
+        let yaw_term_literal = (-0.75 * (358f32).to_radians()).exp();
+        close(wrapped - literal, yaw_term_wrapped - yaw_term_literal);
+        assert!(wrapped > literal + 0.9);
+    }
+}
