@@ -13,11 +13,26 @@
 
 pub mod cli;
 pub mod config;
+pub mod data;
+pub mod env;
+pub mod io;
 pub mod observe;
 pub mod profile;
 pub mod rewards;
+pub mod run;
+pub mod scene_record;
 pub mod task;
 
 /// Re-exported so task crates can register without depending on `inventory` themselves.
 pub use inventory;
+/// The learning core (networks, PPO, AMP, runner).
+pub use physhsi_learn as learn;
+/// Motion data: importer, motion library, AMP features, RSI.
+pub use physhsi_motion as motion;
+/// Perception: camera, AprilTag, coarse-to-fine estimator, visibility.
+pub use physhsi_perception as perception;
+/// MCAP recording with Foxglove schemas.
+pub use physhsi_record as record;
+/// The G1 simulator on rapier.
+pub use physhsi_sim as sim;
 pub use profile::Profile;

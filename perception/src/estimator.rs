@@ -53,6 +53,18 @@ pub enum EstimateState {
     Masked,
 }
 
+impl EstimateState {
+    /// Lower-case name for logs and tables: `coarse`, `fine`, `propagated`, `masked`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Coarse => "coarse",
+            Self::Fine => "fine",
+            Self::Propagated => "propagated",
+            Self::Masked => "masked",
+        }
+    }
+}
+
 /// The estimator's output, consumed by the tasks' `Mask` in deployment.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ObjectEstimate {
@@ -209,6 +221,11 @@ impl CoarseToFineEstimator {
         });
         self.apply_covered_frames();
         Ok(())
+    }
+
+    /// Whether at least one odometry sample has arrived (before that, [`Self::estimate`] fails).
+    pub fn has_odometry(&self) -> bool {
+        self.odometry.latest().is_some()
     }
 
     /// Number of frames still waiting for odometry.

@@ -193,7 +193,9 @@ fn bad_inputs_give_clear_errors() {
     let mut w = World::new(ObjectMotion::Static, EstimatorConfig::paper);
     let err = w.estimator.estimate(0.0).unwrap_err().to_string();
     assert!(err.contains("odometry"), "no odometry yet: {err}");
+    assert!(!w.estimator.has_odometry());
     w.step(0.5, &base_at(0.0, 0.0, 0.0), &Pose::identity(), false);
+    assert!(w.estimator.has_odometry());
     let err = w.estimator.push_frame(0.4, &camera_in_base(), None).unwrap_err().to_string();
     assert!(err.contains("camera frame timestamp 0.4"), "{err}");
     let err = w

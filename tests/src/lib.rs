@@ -1,1 +1,1 @@
-//! Integration tests live in tests/tests; this library is empty on purpose.
+//! Integration tests live in tests/tests; the crate's binary `physhsi-fixture` is the third-party CLI they drive.

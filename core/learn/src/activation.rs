@@ -3,6 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::real::Real;
+
 /// A pointwise activation. Derivatives are taken with respect to the pre-activation `z`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -20,10 +22,23 @@ pub enum Activation {
 impl Activation {
     /// φ(z).
     #[inline]
-    pub fn value(self, z: f32) -> f32 {
+    pub fn value<T: Real>(self, z: T) -> T {
+        let zero = T::of(0.0);
         match self {
-            Self::Elu => if z > 0.0 { z } else { z.exp_m1() },
-            Self::Relu => z.max(0.0),
+            Self::Elu => {
+                if z > zero {
+                    z
+                } else {
+                    z.exp_m1()
+                }
+            }
+            Self::Relu => {
+                if z > zero {
+                    z
+                } else {
+                    zero
+                }
+            }
             Self::Tanh => z.tanh(),
             Self::Identity => z,
         }
@@ -31,24 +46,72 @@ impl Activation {
 
     /// φ'(z).
     #[inline]
-    pub fn first(self, z: f32) -> f32 {
+    pub fn first<T: Real>(self, z: T) -> T {
+        let (zero, one) = (T::of(0.0), T::of(1.0));
         match self {
-            Self::Elu => if z > 0.0 { 1.0 } else { z.exp() },
-            Self::Relu => if z > 0.0 { 1.0 } else { 0.0 },
-            Self::Tanh => 1.0 - z.tanh().powi(2),
-            Self::Identity => 1.0,
+            Self::Elu => {
+                if z > zero {
+                    one
+                } else {
+                    z.exp()
+                }
+            }
+            Self::Relu => {
+                if z > zero {
+                    one
+                } else {
+                    zero
+                }
+            }
+            Self::Tanh => {
+                let t = z.tanh();
+                one - t * t
+            }
+            Self::Identity => one,
+        }
+    }
+
+    /// φ'(z) from z and the already computed a = φ(z), without transcendental calls
+    /// (ELU: a + 1 for z ≤ 0; tanh: 1 − a²), for backward passes over cached activations.
+    #[inline]
+    pub fn first_from_output<T: Real>(self, z: T, a: T) -> T {
+        let (zero, one) = (T::of(0.0), T::of(1.0));
+        match self {
+            Self::Elu => {
+                if z > zero {
+                    one
+                } else {
+                    a + one
+                }
+            }
+            Self::Relu => {
+                if z > zero {
+                    one
+                } else {
+                    zero
+                }
+            }
+            Self::Tanh => one - a * a,
+            Self::Identity => one,
         }
     }
 
     /// φ''(z).
     #[inline]
-    pub fn second(self, z: f32) -> f32 {
+    pub fn second<T: Real>(self, z: T) -> T {
+        let zero = T::of(0.0);
         match self {
-            Self::Elu => if z > 0.0 { 0.0 } else { z.exp() },
-            Self::Relu | Self::Identity => 0.0,
+            Self::Elu => {
+                if z > zero {
+                    zero
+                } else {
+                    z.exp()
+                }
+            }
+            Self::Relu | Self::Identity => zero,
             Self::Tanh => {
                 let t = z.tanh();
-                -2.0 * t * (1.0 - t * t)
+                T::of(-2.0) * t * (T::of(1.0) - t * t)
             }
         }
     }
@@ -73,6 +136,7 @@ mod tests {
                 let d2 = (act.first(z + h) as f64 - act.first(z - h) as f64) / (2.0 * h as f64);
                 assert!((d1 - act.first(z) as f64).abs() < 2e-3, "{act:?} φ' at {z}");
                 assert!((d2 - act.second(z) as f64).abs() < 2e-3, "{act:?} φ'' at {z}");
+                assert!((act.first_from_output(z, act.value(z)) - act.first(z)).abs() < 1e-6);
             }
         }
     }

@@ -25,7 +25,15 @@ pub struct Adam {
 impl Adam {
     /// Fresh state for `len` parameters with β = (0.9, 0.999), ε = 1e-8.
     pub fn new(len: usize, weight_decay: f32) -> Self {
-        Self { m: vec![0.0; len], v: vec![0.0; len], step: 0, beta1: 0.9, beta2: 0.999, eps: 1e-8, weight_decay }
+        Self {
+            m: vec![0.0; len],
+            v: vec![0.0; len],
+            step: 0,
+            beta1: 0.9,
+            beta2: 0.999,
+            eps: 1e-8,
+            weight_decay,
+        }
     }
 
     /// One update of `params` with gradient `grad` at learning rate `lr`.

@@ -241,7 +241,13 @@ impl StyleSchedule {
                     start + (end - start) * (iteration - from) as f32 / (to - from) as f32
                 }
             }
-            Self::Step { before, after, at } => if iteration < at { before } else { after },
+            Self::Step { before, after, at } => {
+                if iteration < at {
+                    before
+                } else {
+                    after
+                }
+            }
         }
     }
 }
@@ -332,17 +338,21 @@ impl LearnConfig {
     /// Parses a TOML config laid over its profile's defaults; `source_name` names the file in
     /// errors.
     pub fn from_toml_str(text: &str, source_name: &str) -> Result<Self, LearnError> {
-        let parse_err = |message: String| LearnError::ConfigParse { source_name: source_name.to_string(), message };
+        let parse_err =
+            |message: String| LearnError::ConfigParse { source_name: source_name.to_string(), message };
         let user: toml::Table = toml::from_str(text).map_err(|e| parse_err(e.to_string()))?;
         let profile = match user.get("profile") {
             None => Profile::Paper,
-            Some(v) => v.clone().try_into::<Profile>().map_err(|_| {
-                parse_err(format!("`profile` = {v}: expected \"paper\" or \"official\""))
-            })?,
+            Some(v) => v
+                .clone()
+                .try_into::<Profile>()
+                .map_err(|_| parse_err(format!("`profile` = {v}: expected \"paper\" or \"official\"")))?,
         };
-        let defaults = toml::Table::try_from(Self::for_profile(profile)).map_err(|e| parse_err(e.to_string()))?;
+        let defaults =
+            toml::Table::try_from(Self::for_profile(profile)).map_err(|e| parse_err(e.to_string()))?;
         let merged = merge(defaults, user);
-        let cfg: Self = toml::Value::Table(merged).try_into().map_err(|e: toml::de::Error| parse_err(e.to_string()))?;
+        let cfg: Self =
+            toml::Value::Table(merged).try_into().map_err(|e: toml::de::Error| parse_err(e.to_string()))?;
         cfg.validate()?;
         Ok(cfg)
     }
@@ -356,27 +366,39 @@ impl LearnConfig {
     pub fn validate(&self) -> Result<(), LearnError> {
         let p = &self.ppo;
         let pos = |field: &str, v: f32| {
-            if v.is_finite() && v > 0.0 { Ok(()) } else { Err(LearnError::config(field, v, "expected a positive finite number")) }
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(LearnError::config(field, v, "expected a positive finite number"))
+            }
         };
         if self.steps_per_env == 0 {
             return Err(LearnError::config("steps_per_env", 0, "expected at least 1"));
         }
         if p.epochs == 0 || p.minibatches == 0 {
-            return Err(LearnError::config("ppo.epochs / ppo.minibatches", format!("{} / {}", p.epochs, p.minibatches), "expected at least 1 each"));
+            return Err(LearnError::config(
+                "ppo.epochs / ppo.minibatches",
+                format!("{} / {}", p.epochs, p.minibatches),
+                "expected at least 1 each",
+            ));
         }
         pos("ppo.learning_rate", p.learning_rate)?;
         pos("ppo.desired_kl", p.desired_kl)?;
         pos("networks.init_std", self.networks.init_std)?;
         if !(0.0..=1.0).contains(&p.gamma) || !(0.0..=1.0).contains(&p.lambda) {
-            return Err(LearnError::config("ppo.gamma / ppo.lambda", format!("{} / {}", p.gamma, p.lambda), "expected values in [0, 1]"));
+            return Err(LearnError::config(
+                "ppo.gamma / ppo.lambda",
+                format!("{} / {}", p.gamma, p.lambda),
+                "expected values in [0, 1]",
+            ));
         }
         if !(p.lr_min > 0.0 && p.lr_min <= p.lr_max) {
             return Err(LearnError::config("ppo.lr_min", p.lr_min, "expected 0 < lr_min ≤ lr_max"));
         }
-        if let StyleSchedule::Ramp { from, to, .. } = self.reward.style {
-            if to <= from {
-                return Err(LearnError::config("reward.style.to", to, "expected `to` > `from`"));
-            }
+        if let StyleSchedule::Ramp { from, to, .. } = self.reward.style
+            && to <= from
+        {
+            return Err(LearnError::config("reward.style.to", to, "expected `to` > `from`"));
         }
         if self.amp.grad_penalty < 0.0 {
             return Err(LearnError::config("amp.grad_penalty", self.amp.grad_penalty, "expected ≥ 0"));
@@ -391,11 +413,12 @@ impl Default for LearnConfig {
     }
 }
 
-/// Lays `over` onto `base`, table by table.
+/// Lays `over` onto `base`, table by table. A table that names its variant (`kind = …`, e.g.
+/// `reward.style`) replaces the default as a whole, so fields of another variant do not leak in.
 fn merge(mut base: toml::Table, over: toml::Table) -> toml::Table {
     for (k, v) in over {
         match (base.remove(&k), v) {
-            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) if !o.contains_key("kind") => {
                 base.insert(k, toml::Value::Table(merge(b, o)));
             }
             (_, v) => {
@@ -412,7 +435,8 @@ mod tests {
 
     #[test]
     fn official_profile_switches_the_disagreeing_keys() {
-        let c = LearnConfig::from_toml_str("profile = \"official\"\n[ppo]\nepochs = 3\n", "test.toml").unwrap();
+        let c =
+            LearnConfig::from_toml_str("profile = \"official\"\n[ppo]\nepochs = 3\n", "test.toml").unwrap();
         assert_eq!(c.amp.objective, DiscObjective::LeastSquares);
         assert_eq!(c.amp.grad_penalty, 0.5);
         assert_eq!(c.amp.hidden, vec![512, 256]);
@@ -421,20 +445,33 @@ mod tests {
         assert_eq!(c.ppo.epochs, 3);
         assert_eq!(c.ppo.minibatches, 4);
         let p = LearnConfig::default();
-        assert_eq!((p.amp.objective, p.amp.grad_penalty, p.networks.critic), (DiscObjective::Bce, 1.0, CriticKind::Dual));
+        assert_eq!(
+            (p.amp.objective, p.amp.grad_penalty, p.networks.critic),
+            (DiscObjective::Bce, 1.0, CriticKind::Dual)
+        );
     }
 
     #[test]
     fn printed_config_parses_back_to_itself() {
-        let c = LearnConfig::for_profile(Profile::Official);
-        assert_eq!(LearnConfig::from_toml_str(&c.to_toml(), "printed").unwrap(), c);
+        for profile in [Profile::Paper, Profile::Official] {
+            let mut c = LearnConfig::for_profile(profile);
+            assert_eq!(LearnConfig::from_toml_str(&c.to_toml(), "printed").unwrap(), c);
+            // A schedule of another kind than the profile's default replaces it whole.
+            c.reward.style = if profile == Profile::Paper {
+                StyleSchedule::Constant { value: 0.5 }
+            } else {
+                StyleSchedule::Step { before: 0.25, after: 0.3, at: 7 }
+            };
+            assert_eq!(LearnConfig::from_toml_str(&c.to_toml(), "printed").unwrap(), c);
+        }
     }
 
     #[test]
     fn unknown_keys_and_bad_values_name_the_field() {
         let e = LearnConfig::from_toml_str("[ppo]\nepoch = 3\n", "my.toml").unwrap_err().to_string();
         assert!(e.contains("my.toml") && e.contains("epoch"), "{e}");
-        let e = LearnConfig::from_toml_str("[ppo]\nlearning_rate = -1.0\n", "my.toml").unwrap_err().to_string();
+        let e =
+            LearnConfig::from_toml_str("[ppo]\nlearning_rate = -1.0\n", "my.toml").unwrap_err().to_string();
         assert!(e.contains("ppo.learning_rate"), "{e}");
         let e = LearnConfig::from_toml_str("profile = \"fast\"\n", "my.toml").unwrap_err().to_string();
         assert!(e.contains("profile"), "{e}");

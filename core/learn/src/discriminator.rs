@@ -64,7 +64,12 @@ impl Discriminator {
 
     /// Objective on `expert` and `policy` windows plus the penalty on `expert`; adds the
     /// parameter gradient to `grad`.
-    pub fn loss_and_grad(&self, expert: Matrix, policy: Matrix, grad: &mut [f32]) -> Result<DiscStats, LearnError> {
+    pub fn loss_and_grad(
+        &self,
+        expert: Matrix,
+        policy: Matrix,
+        grad: &mut [f32],
+    ) -> Result<DiscStats, LearnError> {
         let ce = self.net.forward(expert)?;
         let cp = self.net.forward(policy)?;
         let (le, lp) = (&ce.output().data, &cp.output().data);
@@ -73,9 +78,14 @@ impl Discriminator {
         let gp = Matrix { rows: lp.len(), cols: 1, data: gp };
         self.net.backward(&ce, &ge, grad, false)?;
         self.net.backward(&cp, &gp, grad, false)?;
-        let penalty = if self.grad_penalty > 0.0 { gradient_penalty(&self.net, &ce, self.grad_penalty, grad)? } else { 0.0 };
+        let penalty = if self.grad_penalty > 0.0 {
+            gradient_penalty(&self.net, &ce, self.grad_penalty, grad)?
+        } else {
+            0.0
+        };
         let mean = |v: &[f32]| v.iter().map(|x| *x as f64).sum::<f64>() / v.len().max(1) as f64;
-        let correct = le.iter().filter(|l| says_reference(**l)).count() + lp.iter().filter(|l| !says_reference(**l)).count();
+        let correct = le.iter().filter(|l| says_reference(**l)).count()
+            + lp.iter().filter(|l| !says_reference(**l)).count();
         Ok(DiscStats {
             loss,
             penalty: penalty as f64,

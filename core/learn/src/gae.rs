@@ -12,7 +12,15 @@ pub struct Gae {
 /// GAE(γ, λ): `δ_t = r_t + γ V_{t+1} (1 − d_t) − V_t`, `A_t = δ_t + γλ (1 − d_t) A_{t+1}`, with
 /// `values` of the `T` rollout steps (`T·N`), `last_values` (`N`) after the last step, and
 /// `dones` (`T·N`). Time-out bootstrapping is already in `rewards`.
-pub fn gae(rewards: &[f32], values: &[f32], last_values: &[f32], dones: &[bool], n: usize, gamma: f32, lambda: f32) -> Gae {
+pub fn gae(
+    rewards: &[f32],
+    values: &[f32],
+    last_values: &[f32],
+    dones: &[bool],
+    n: usize,
+    gamma: f32,
+    lambda: f32,
+) -> Gae {
     let t_len = rewards.len() / n.max(1);
     let mut advantages = vec![0.0f32; rewards.len()];
     let mut next_adv = vec![0.0f32; n];

@@ -2,7 +2,7 @@
 //!
 //! Each check perturbs every parameter (or loss input) of an f64 reference by ±ε = 1e-6,
 //! takes the central difference and compares it with the crate's f32 analytic gradient.
-//! Tolerance: |analytic − numeric| ≤ 1e-4 · max(1, max|numeric|) (f32 rounding of the
+//! Tolerance: max |analytic − numeric| ≤ 1e-4 · max|numeric| (f32 rounding of the
 //! analytic side is ≈ 1e-7 relative per operation; measured errors are printed with
 //! `--nocapture`).
 
@@ -36,7 +36,7 @@ fn check(name: &str, analytic: &[f32], x0: &[f64], f: impl Fn(&[f64]) -> f64) ->
         max_g = max_g.max(num.abs());
     }
     println!("{name}: max |analytic − numeric| = {max_err:.2e} (max |grad| {max_g:.2e})");
-    assert!(max_err <= TOL * max_g.max(1.0), "{name}: max error {max_err:e} for max gradient {max_g:e}");
+    assert!(max_err <= TOL * max_g, "{name}: max error {max_err:e} for max gradient {max_g:e}");
     assert!(max_g > 1e-3, "{name}: gradient is trivially zero");
     max_err
 }
@@ -60,28 +60,10 @@ fn ref_forward(spec: &MlpSpec, p: &[f64], x: &[f64], n: usize) -> Vec<Vec<f64>> 
                 z[s * out + o] = b[o] + (0..inp).map(|i| w[o * inp + i] * a[s * inp + i]).sum::<f64>();
             }
         }
-        a = z.iter().map(|v| act64(spec.activation, *v)).collect();
+        a = z.iter().map(|v| spec.activation.value(*v)).collect();
         pres.push(z);
     }
     pres
-}
-
-fn act64(a: Activation, z: f64) -> f64 {
-    match a {
-        Activation::Elu => if z > 0.0 { z } else { z.exp_m1() },
-        Activation::Relu => z.max(0.0),
-        Activation::Tanh => z.tanh(),
-        Activation::Identity => z,
-    }
-}
-
-fn act64_d(a: Activation, z: f64) -> f64 {
-    match a {
-        Activation::Elu => if z > 0.0 { 1.0 } else { z.exp() },
-        Activation::Relu => if z > 0.0 { 1.0 } else { 0.0 },
-        Activation::Tanh => 1.0 - z.tanh().powi(2),
-        Activation::Identity => 1.0,
-    }
 }
 
 /// f64 reference of ∂D/∂x for a 1-output MLP (naive first backward).
@@ -103,7 +85,7 @@ fn ref_input_grad(spec: &MlpSpec, p: &[f64], x: &[f64], n: usize) -> Vec<f64> {
             for i in 0..inp {
                 let mut v = (0..out).map(|o| delta[s * out + o] * w[o * inp + i]).sum::<f64>();
                 if l > 0 {
-                    v *= act64_d(spec.activation, pres[l - 1][s * inp + i]);
+                    v *= spec.activation.first(pres[l - 1][s * inp + i]);
                 }
                 g[s * inp + i] = v;
             }
@@ -139,7 +121,8 @@ fn mlp_backward_matches_finite_differences() {
         let cache = mlp.forward(Matrix { rows: n, cols: 5, data: x.clone() }).unwrap();
         let dout: Vec<f32> = cache.output().data.iter().zip(&c).map(|(y, c)| c + y).collect();
         let mut grad = vec![0.0; mlp.num_params()];
-        let dx = mlp.backward(&cache, &Matrix { rows: n, cols: 3, data: dout }, &mut grad, true).unwrap().unwrap();
+        let dx =
+            mlp.backward(&cache, &Matrix { rows: n, cols: 3, data: dout }, &mut grad, true).unwrap().unwrap();
         let (p64, x64) = (to64(mlp.params()), to64(&x));
         check(&format!("mlp {act:?} params"), &grad, &p64, |p| loss(p, &x64));
         check(&format!("mlp {act:?} input"), &dx.data, &x64, |x| loss(&p64, x));
@@ -166,6 +149,9 @@ fn gradient_penalty_parameter_gradient_matches_finite_differences() {
             coef as f64 * g.iter().map(|v| v * v).sum::<f64>() / n as f64
         };
         let p64 = to64(mlp.params());
+        let g = crate::penalty::input_gradient(&mlp, &cache).unwrap();
+        let g_ref = ref_input_grad(&spec, &p64, &x64, n);
+        assert!(g.data.iter().zip(&g_ref).all(|(a, b)| (*a as f64 - b).abs() < 1e-5), "∂D/∂x");
         assert!((value as f64 - penalty(&p64)).abs() < 1e-5 * penalty(&p64).max(1.0), "penalty value");
         check(&format!("gradient penalty {act:?}"), &grad, &p64, penalty);
     }
@@ -180,14 +166,33 @@ fn policy_loss_matches_finite_differences() {
     let mean = random(&mut rng, n * na, 1.0);
     let std: Vec<f32> = (0..na).map(|_| rng.random_range(0.5..1.5)).collect();
     let actions = random(&mut rng, n * na, 1.5);
-    let logp: Vec<f32> = (0..n).map(|i| losses::gaussian_log_prob(&mean[i * na..(i + 1) * na], &std, &actions[i * na..(i + 1) * na])).collect();
+    let logp: Vec<f32> = (0..n)
+        .map(|i| losses::gaussian_log_prob(&mean[i * na..(i + 1) * na], &std, &actions[i * na..(i + 1) * na]))
+        .collect();
     // Old log-probs offset so that ratios spread over [0.55, 1.65]: some clipped, some not.
-    let old: Vec<f32> = logp.iter().enumerate().map(|(i, l)| l - (0.5 - i as f32 / n as f32 + 0.013)).collect();
+    let old: Vec<f32> =
+        logp.iter().enumerate().map(|(i, l)| l - (0.5 - i as f32 / n as f32 + 0.013)).collect();
     let adv = random(&mut rng, n, 2.0);
-    let f32_out = losses::policy_loss(&PolicyLossInput { mean: &mean, std: &std, actions: &actions, old_log_prob: &old, advantages: &adv, clip: 0.2, entropy_coef: 0.01 });
+    let f32_out = losses::policy_loss(&PolicyLossInput {
+        mean: &mean,
+        std: &std,
+        actions: &actions,
+        old_log_prob: &old,
+        advantages: &adv,
+        clip: 0.2,
+        entropy_coef: 0.01,
+    });
     let (a64, o64, adv64) = (to64(&actions), to64(&old), to64(&adv));
     let eval = |m: &[f64], s: &[f64]| {
-        let out = losses::policy_loss(&PolicyLossInput { mean: m, std: s, actions: &a64, old_log_prob: &o64, advantages: &adv64, clip: 0.2, entropy_coef: 0.01 });
+        let out = losses::policy_loss(&PolicyLossInput {
+            mean: m,
+            std: s,
+            actions: &a64,
+            old_log_prob: &o64,
+            advantages: &adv64,
+            clip: 0.2,
+            entropy_coef: 0.01,
+        });
         out.surrogate - 0.01 * out.entropy
     };
     let (m64, s64) = (to64(&mean), to64(&std));
@@ -201,14 +206,19 @@ fn value_and_smoothness_losses_match_finite_differences() {
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     let n = 16;
     let v = random(&mut rng, n, 1.0);
-    // Old values spread so that v − v_old falls inside and outside ±0.2.
-    let old: Vec<f32> = v.iter().enumerate().map(|(i, x)| x - (i as f32 - 7.6) * 0.05).collect();
-    let ret = random(&mut rng, n, 1.0);
+    // Old values spread so that v − v_old falls inside and outside ±0.2, on both sides of R.
+    let old: Vec<f32> = v.iter().enumerate().map(|(i, x)| x - (i as f32 - 7.6) * 0.1).collect();
+    let ret: Vec<f32> = v.iter().enumerate().map(|(i, x)| x + if i % 2 == 0 { 0.5 } else { -0.5 }).collect();
     let (o64, r64) = (to64(&old), to64(&ret));
+    let mut grads = Vec::new();
     for clip in [Some(0.2), None] {
         let (_, g) = losses::value_loss(&v, &old, &ret, clip, 1.0);
-        check(&format!("value loss clip {clip:?}"), &g, &to64(&v), |x| losses::value_loss(x, &o64, &r64, clip, 1.0).0);
+        check(&format!("value loss clip {clip:?}"), &g, &to64(&v), |x| {
+            losses::value_loss(x, &o64, &r64, clip, 1.0).0
+        });
+        grads.push(g);
     }
+    assert_ne!(grads[0], grads[1], "the data must exercise the clipped branch");
     let y2 = random(&mut rng, n, 1.0);
     let (_, ga, gb) = losses::smoothness_loss(&v, &y2, 0.3);
     let (v64, y64) = (to64(&v), to64(&y2));

@@ -13,24 +13,35 @@
 
 pub mod activation;
 pub mod adam;
+pub mod bench;
+pub mod checkpoint;
 pub mod config;
 pub mod discriminator;
 pub mod env;
 pub mod error;
 pub mod gae;
 pub mod linalg;
+pub mod logger;
 pub mod losses;
 pub mod mlp;
 pub mod normalizer;
 pub mod penalty;
 pub mod policy;
 pub mod ppo;
+pub mod real;
+pub mod resume;
 pub mod reward;
+pub mod runner;
 
 #[cfg(test)]
 mod gradcheck;
 
 pub use config::{LearnConfig, Profile};
-pub use env::{EnvError, EnvSpec, ExpertSource, ObsSchema, Observations, RewardGroup, RewardTerm, StepOut, VecEnv};
+pub use env::{
+    EnvError, EnvSpec, ExpertSource, ObsSchema, Observations, RewardGroup, RewardTerm, StepOut, VecEnv,
+};
 pub use error::LearnError;
 pub use linalg::Matrix;
+pub use logger::IterationLog;
+pub use resume::Checkpoint;
+pub use runner::Runner;

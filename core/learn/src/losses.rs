@@ -2,40 +2,14 @@
 //! to those outputs. Written once, generic over [`Real`], so the f64 instantiation serves as
 //! the reference the f32 one is checked against by finite differences (`gradcheck`).
 
-use std::ops::{Add, Div, Mul, Neg, Sub};
+pub use crate::real::Real;
 
-/// The float operations the losses need (implemented for f32 and f64).
-pub trait Real:
-    Copy + PartialOrd + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self> + Neg<Output = Self>
-{
-    /// Conversion from f64.
-    fn of(v: f64) -> Self;
-    /// Conversion to f64.
-    fn f64(self) -> f64;
-    /// eˣ.
-    fn exp(self) -> Self;
-    /// ln x.
-    fn ln(self) -> Self;
-    /// ln(1 + x).
-    fn ln_1p(self) -> Self;
+fn max<T: Real>(a: T, b: T) -> T {
+    if a > b { a } else { b }
 }
-
-macro_rules! impl_real {
-    ($t:ty) => {
-        impl Real for $t {
-            fn of(v: f64) -> Self { v as $t }
-            fn f64(self) -> f64 { self as f64 }
-            fn exp(self) -> Self { <$t>::exp(self) }
-            fn ln(self) -> Self { <$t>::ln(self) }
-            fn ln_1p(self) -> Self { <$t>::ln_1p(self) }
-        }
-    };
+fn min<T: Real>(a: T, b: T) -> T {
+    if a < b { a } else { b }
 }
-impl_real!(f32);
-impl_real!(f64);
-
-fn max<T: Real>(a: T, b: T) -> T { if a > b { a } else { b } }
-fn min<T: Real>(a: T, b: T) -> T { if a < b { a } else { b } }
 
 /// `ln(1 + eˣ)` without overflow.
 pub fn softplus<T: Real>(x: T) -> T {
@@ -46,7 +20,12 @@ pub fn softplus<T: Real>(x: T) -> T {
 /// The logistic function, stable for large |x|.
 pub fn sigmoid<T: Real>(x: T) -> T {
     let one = T::of(1.0);
-    if x >= T::of(0.0) { one / (one + (-x).exp()) } else { let e = x.exp(); e / (one + e) }
+    if x >= T::of(0.0) {
+        one / (one + (-x).exp())
+    } else {
+        let e = x.exp();
+        e / (one + e)
+    }
 }
 
 const HALF_LN_2PI: f64 = 0.918_938_533_204_672_7;
@@ -135,8 +114,8 @@ pub fn policy_loss<T: Real>(inp: &PolicyLossInput<'_, T>) -> PolicyLoss<T> {
         }
     }
     let entropy = gaussian_entropy(inp.std).f64();
-    for j in 0..na {
-        d_std[j] = d_std[j] - T::of(inp.entropy_coef) / inp.std[j];
+    for (d, s) in d_std.iter_mut().zip(inp.std) {
+        *d = *d - T::of(inp.entropy_coef) / *s;
     }
     PolicyLoss { surrogate: surrogate / n as f64, entropy, d_mean, d_std }
 }
@@ -144,7 +123,13 @@ pub fn policy_loss<T: Real>(inp: &PolicyLossInput<'_, T>) -> PolicyLoss<T> {
 /// Clipped value loss `coef·mean max((v − R)², (v_old + clip(v − v_old, ±c) − R)²)` over all
 /// entries (samples × heads); `clip = None` gives the plain squared error. Returns the value and
 /// ∂L/∂v.
-pub fn value_loss<T: Real>(values: &[T], old_values: &[T], returns: &[T], clip: Option<f64>, coef: f64) -> (f64, Vec<T>) {
+pub fn value_loss<T: Real>(
+    values: &[T],
+    old_values: &[T],
+    returns: &[T],
+    clip: Option<f64>,
+    coef: f64,
+) -> (f64, Vec<T>) {
     let n = values.len();
     let scale = T::of(2.0 * coef / n as f64);
     let mut loss = 0.0f64;
@@ -210,13 +195,24 @@ pub fn disc_loss<T: Real>(objective: DiscObjective, expert: &[T], policy: &[T]) 
     let mut loss = 0.0f64;
     let (ge, gp): (Vec<T>, Vec<T>) = match objective {
         DiscObjective::Bce => {
-            for l in expert { loss += softplus(-*l).f64() * ne.f64(); }
-            for l in policy { loss += softplus(*l).f64() * np.f64(); }
-            (expert.iter().map(|l| (sigmoid(*l) - one) * ne).collect(), policy.iter().map(|l| sigmoid(*l) * np).collect())
+            for l in expert {
+                loss += softplus(-*l).f64() * ne.f64();
+            }
+            for l in policy {
+                loss += softplus(*l).f64() * np.f64();
+            }
+            (
+                expert.iter().map(|l| (sigmoid(*l) - one) * ne).collect(),
+                policy.iter().map(|l| sigmoid(*l) * np).collect(),
+            )
         }
         DiscObjective::LeastSquares => {
-            for l in expert { loss += ((*l - one) * (*l - one)).f64() * ne.f64(); }
-            for l in policy { loss += ((*l + one) * (*l + one)).f64() * np.f64(); }
+            for l in expert {
+                loss += ((*l - one) * (*l - one)).f64() * ne.f64();
+            }
+            for l in policy {
+                loss += ((*l + one) * (*l + one)).f64() * np.f64();
+            }
             (
                 expert.iter().map(|l| T::of(2.0) * (*l - one) * ne).collect(),
                 policy.iter().map(|l| T::of(2.0) * (*l + one) * np).collect(),

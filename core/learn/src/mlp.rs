@@ -229,7 +229,8 @@ impl Mlp {
                 return Ok(Some(da));
             }
             let act = self.spec.activation;
-            pointwise_with(&mut da.data, &cache.pre[i - 1].data, |g, z| g * act.first(z));
+            let (z, a) = (&cache.pre[i - 1].data, &cache.post[i - 1].data);
+            pointwise_with2(&mut da.data, z, a, |g, z, a| g * act.first_from_output(z, a));
             dz = da;
         }
         unreachable!("the loop returns at layer 0")
@@ -237,7 +238,10 @@ impl Mlp {
 
     /// Layer `i`'s weight (row-major `out × in`), bias and shape, for the penalty's double
     /// backward.
-    pub(crate) fn layer(&self, i: usize) -> (&[f32], usize, usize, std::ops::Range<usize>, std::ops::Range<usize>) {
+    pub(crate) fn layer(
+        &self,
+        i: usize,
+    ) -> (&[f32], usize, usize, std::ops::Range<usize>, std::ops::Range<usize>) {
         let l = self.layers[i];
         (&self.params[l.w..l.b], l.inp, l.out, l.w..l.b, l.b..l.b + l.out)
     }
@@ -254,6 +258,19 @@ pub(crate) fn pointwise(v: &mut [f32], f: impl Fn(f32) -> f32 + Sync) {
         v.iter_mut().for_each(|x| *x = f(*x));
     } else {
         v.par_chunks_mut(POINTWISE_CHUNK).for_each(|c| c.iter_mut().for_each(|x| *x = f(*x)));
+    }
+}
+
+/// `v ← f(v, w, x)` element by element, in fixed-size parallel chunks.
+pub(crate) fn pointwise_with2(v: &mut [f32], w: &[f32], x: &[f32], f: impl Fn(f32, f32, f32) -> f32 + Sync) {
+    debug_assert!(v.len() == w.len() && v.len() == x.len());
+    if v.len() <= POINTWISE_CHUNK {
+        v.iter_mut().zip(w).zip(x).for_each(|((a, b), c)| *a = f(*a, *b, *c));
+    } else {
+        v.par_chunks_mut(POINTWISE_CHUNK)
+            .zip(w.par_chunks(POINTWISE_CHUNK))
+            .zip(x.par_chunks(POINTWISE_CHUNK))
+            .for_each(|((c, d), e)| c.iter_mut().zip(d).zip(e).for_each(|((a, b), c)| *a = f(*a, *b, *c)));
     }
 }
 

@@ -10,7 +10,7 @@
 
 use crate::error::LearnError;
 use crate::linalg::{Matrix, Mode, add_column_sums, g_w, gt_x, x_wt};
-use crate::mlp::{Mlp, MlpCache, pointwise_with};
+use crate::mlp::{Mlp, MlpCache, pointwise_with, pointwise_with2};
 
 /// Computes the penalty `coef·mean‖∂D/∂x‖²` over the batch of `cache` (a forward pass of
 /// `mlp`, whose output must be 1-wide) and adds its parameter gradient to `grad`.
@@ -38,7 +38,9 @@ pub fn gradient_penalty(mlp: &Mlp, cache: &MlpCache, coef: f32, grad: &mut [f32]
         let mut si = Matrix::zeros(n, inp);
         g_w(&mut si.data, &delta[i + 1].data, w, n, inp, out, Mode::Replace);
         let mut di = si.clone();
-        pointwise_with(&mut di.data, &cache.pre[i].data, |v, z| v * act.first(z));
+        pointwise_with2(&mut di.data, &cache.pre[i].data, &cache.post[i].data, |v, z, a| {
+            v * act.first_from_output(z, a)
+        });
         s[i] = si;
         delta[i] = di;
     }
@@ -63,7 +65,9 @@ pub fn gradient_penalty(mlp: &Mlp, cache: &MlpCache, coef: f32, grad: &mut [f32]
             zbar.push(zb);
         }
         let mut sbar = dbar;
-        pointwise_with(&mut sbar.data, &cache.pre[i].data, |v, z| v * act.first(z));
+        pointwise_with2(&mut sbar.data, &cache.pre[i].data, &cache.post[i].data, |v, z, a| {
+            v * act.first_from_output(z, a)
+        });
         let (w, inp, out, wr, _) = mlp.layer(i + 1);
         gt_x(&mut grad[wr], &delta[i + 1].data, &sbar.data, n, inp, out, Mode::Add);
         dbar = Matrix::zeros(n, out);
@@ -85,7 +89,9 @@ pub fn gradient_penalty(mlp: &Mlp, cache: &MlpCache, coef: f32, grad: &mut [f32]
             if i > 0 {
                 let mut c = Matrix::zeros(n, inp);
                 g_w(&mut c.data, &total.data, w, n, inp, out, Mode::Replace);
-                pointwise_with(&mut c.data, &cache.pre[i - 1].data, |v, z| v * act.first(z));
+                pointwise_with2(&mut c.data, &cache.pre[i - 1].data, &cache.post[i - 1].data, |v, z, a| {
+                    v * act.first_from_output(z, a)
+                });
                 carry = Some(c);
             }
         }

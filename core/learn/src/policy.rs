@@ -40,9 +40,20 @@ pub struct SampledActions {
 
 impl ActorCritic {
     /// Fresh networks (actor first, then critic, both from `rng`).
-    pub fn new(cfg: &NetworkConfig, actor_dim: usize, critic_dim: usize, action_dim: usize, rng: &mut ChaCha8Rng) -> Self {
+    pub fn new(
+        cfg: &NetworkConfig,
+        actor_dim: usize,
+        critic_dim: usize,
+        action_dim: usize,
+        rng: &mut ChaCha8Rng,
+    ) -> Self {
         let actor = Mlp::new(
-            MlpSpec { input: actor_dim, hidden: cfg.actor_hidden.clone(), output: action_dim, activation: cfg.activation },
+            MlpSpec {
+                input: actor_dim,
+                hidden: cfg.actor_hidden.clone(),
+                output: action_dim,
+                activation: cfg.activation,
+            },
             rng,
         );
         let heads = match cfg.critic {
@@ -50,7 +61,12 @@ impl ActorCritic {
             CriticKind::Dual => 2,
         };
         let critic = Mlp::new(
-            MlpSpec { input: critic_dim, hidden: cfg.critic_hidden.clone(), output: heads, activation: cfg.activation },
+            MlpSpec {
+                input: critic_dim,
+                hidden: cfg.critic_hidden.clone(),
+                output: heads,
+                activation: cfg.activation,
+            },
             rng,
         );
         Self { actor, std: vec![cfg.init_std; action_dim], critic }

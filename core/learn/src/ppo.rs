@@ -123,18 +123,22 @@ impl Learner {
 
     /// One PPO update: `epochs × minibatches` steps over a random permutation of the batch.
     /// Expert windows are drawn fresh for every minibatch.
-    pub fn update(
+    pub fn update<'s>(
         &mut self,
         cfg: &LearnConfig,
         batch: &RolloutBatch,
-        mut expert: Option<&mut dyn ExpertSource>,
+        mut expert: Option<&mut (dyn ExpertSource + 's)>,
         replay: Option<&ReplayBuffer>,
         rng: &mut ChaCha8Rng,
     ) -> Result<UpdateStats, LearnError> {
         let total = batch.len();
         let mb = total / cfg.ppo.minibatches;
         if mb == 0 {
-            return Err(LearnError::config("ppo.minibatches", cfg.ppo.minibatches, &format!("expected at most the {total} samples of a rollout")));
+            return Err(LearnError::config(
+                "ppo.minibatches",
+                cfg.ppo.minibatches,
+                &format!("expected at most the {total} samples of a rollout"),
+            ));
         }
         let mut sum = UpdateStats::default();
         let mut steps = 0u64;
@@ -182,12 +186,12 @@ impl Learner {
         })
     }
 
-    fn minibatch_step(
+    fn minibatch_step<'s>(
         &mut self,
         cfg: &LearnConfig,
         b: &RolloutBatch,
         idx: &[usize],
-        expert: &mut Option<&mut dyn ExpertSource>,
+        expert: &mut Option<&mut (dyn ExpertSource + 's)>,
         replay: Option<&ReplayBuffer>,
         rng: &mut ChaCha8Rng,
     ) -> Result<UpdateStats, LearnError> {
@@ -232,7 +236,8 @@ impl Learner {
             }
         }
         let mut d_mean = Matrix { rows: n, cols: na, data: pl.d_mean };
-        let mut stats = UpdateStats { surrogate: pl.surrogate, entropy: pl.entropy, kl, ..Default::default() };
+        let mut stats =
+            UpdateStats { surrogate: pl.surrogate, entropy: pl.entropy, kl, ..Default::default() };
         let next_idx: Vec<usize> = idx.iter().map(|&i| i + b.num_envs).collect();
         if l2c2.enabled {
             let mixed = mix(&b.actor_obs, idx, &next_idx, &u);
@@ -250,14 +255,22 @@ impl Learner {
                 Some(r) if r.len > 0 => r.sample(n, rng),
                 _ => amp.gather_rows(idx),
             };
-            let reference = source.sample(n, rng).map_err(|e| LearnError::Env(format!("expert source: {e}")))?;
+            let reference =
+                source.sample(n, rng).map_err(|e| LearnError::Env(format!("expert source: {e}")))?;
             reference.expect_cols(amp.cols, "expert windows from ExpertSource::sample")?;
             stats.disc = disc.loss_and_grad(reference, policy, &mut g_disc)?;
         }
         let mut g_critic = g_critic;
-        let losses_finite = [stats.surrogate, stats.value, stats.l2c2_policy, stats.l2c2_value, stats.disc.loss, stats.disc.penalty]
-            .iter()
-            .all(|v| v.is_finite());
+        let losses_finite = [
+            stats.surrogate,
+            stats.value,
+            stats.l2c2_policy,
+            stats.l2c2_value,
+            stats.disc.loss,
+            stats.disc.penalty,
+        ]
+        .iter()
+        .all(|v| v.is_finite());
         let norm = clip_grad_norm(&mut [&mut g_actor, &mut g_std, &mut g_critic], ppo.max_grad_norm);
         stats.grad_norm = norm as f64;
         if !losses_finite || !norm.is_finite() || g_disc.iter().any(|g| !g.is_finite()) {
@@ -300,7 +313,13 @@ impl Learner {
         let values = &cache.output().data;
         let old = b.values.gather_rows(idx);
         let ret = b.returns.gather_rows(idx);
-        let (vl, gv) = value_loss(values, &old.data, &ret.data, cfg.ppo.value_clip.map(f64::from), cfg.ppo.value_coef as f64);
+        let (vl, gv) = value_loss(
+            values,
+            &old.data,
+            &ret.data,
+            cfg.ppo.value_clip.map(f64::from),
+            cfg.ppo.value_coef as f64,
+        );
         stats.value = vl;
         let mut g = vec![0.0f32; critic.num_params()];
         let mut dv = Matrix { rows: n, cols: heads, data: gv };

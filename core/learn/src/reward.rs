@@ -28,19 +28,29 @@ impl RewardComposer {
         for name in cfg.weights.keys() {
             if !spec.reward_terms.iter().any(|t| &t.name == name) {
                 let known: Vec<_> = spec.reward_terms.iter().map(|t| t.name.as_str()).collect();
-                return Err(LearnError::config(&format!("reward.weights.{name}"), name, &format!("not a reward term of this env (terms: {known:?})")));
+                return Err(LearnError::config(
+                    &format!("reward.weights.{name}"),
+                    name,
+                    &format!("not a reward term of this env (terms: {known:?})"),
+                ));
             }
         }
         let mut factors = Vec::with_capacity(spec.reward_terms.len());
         for t in &spec.reward_terms {
             let w = *cfg.weights.get(&t.name).ok_or_else(|| {
-                LearnError::config(&format!("reward.weights.{}", t.name), "missing", "every reward term of the env needs a weight")
+                LearnError::config(
+                    &format!("reward.weights.{}", t.name),
+                    "missing",
+                    "every reward term of the env needs a weight",
+                )
             })?;
             factors.push(match cfg.composition {
-                Composition::Paper => w * match t.group {
-                    RewardGroup::Task => cfg.task_weight,
-                    RewardGroup::Regularization => cfg.regularization_weight,
-                },
+                Composition::Paper => {
+                    w * match t.group {
+                        RewardGroup::Task => cfg.task_weight,
+                        RewardGroup::Regularization => cfg.regularization_weight,
+                    }
+                }
                 Composition::Release => w * spec.dt,
             });
         }

@@ -6,7 +6,9 @@ use physhsi_math::{Quat, Vec3, euler_xyz};
 use crate::clip::Clip;
 
 /// How the pelvis angular velocity is derived from the orientation track.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize, clap::ValueEnum,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum AngVelMethod {
     /// From quaternion differences: ω = log(q[i+1]·q[i]⁻¹)·fps, the exact world angular
@@ -21,7 +23,9 @@ pub enum AngVelMethod {
 /// Forward-difference world linear velocity of the pelvis, one per frame.
 pub fn linear_velocity(clip: &Clip) -> Vec<Vec3> {
     let t = clip.frames();
-    let mut v: Vec<Vec3> = (0..t.saturating_sub(1)).map(|i| (clip.root_pos_at(i + 1) - clip.root_pos_at(i)) * clip.fps).collect();
+    let mut v: Vec<Vec3> = (0..t.saturating_sub(1))
+        .map(|i| (clip.root_pos_at(i + 1) - clip.root_pos_at(i)) * clip.fps)
+        .collect();
     repeat_last(&mut v, t);
     v
 }
@@ -31,14 +35,22 @@ pub fn angular_velocity(clip: &Clip, method: AngVelMethod) -> Vec<Vec3> {
     let t = clip.frames();
     let rots: Vec<Quat> = (0..t).map(|i| clip.root_rot_at(i)).collect();
     let mut w: Vec<Vec3> = match method {
-        AngVelMethod::QuatDiff => rots.windows(2).map(|p| (p[1] * p[0].inverse()).scaled_axis() * clip.fps).collect(),
+        AngVelMethod::QuatDiff => {
+            rots.windows(2).map(|p| (p[1] * p[0].inverse()).scaled_axis() * clip.fps).collect()
+        }
         AngVelMethod::EulerRate => {
-            let eul: Vec<[f32; 3]> = rots.iter().map(|q| {
-                let (r, p, y) = euler_xyz(q);
-                [r, p, y]
-            }).collect();
+            let eul: Vec<[f32; 3]> = rots
+                .iter()
+                .map(|q| {
+                    let (r, p, y) = euler_xyz(q);
+                    [r, p, y]
+                })
+                .collect();
             let unwrapped = unwrap_columns(&eul);
-            unwrapped.windows(2).map(|p| Vec3::new(p[1][0] - p[0][0], p[1][1] - p[0][1], p[1][2] - p[0][2]) * clip.fps).collect()
+            unwrapped
+                .windows(2)
+                .map(|p| Vec3::new(p[1][0] - p[0][0], p[1][1] - p[0][1], p[1][2] - p[0][2]) * clip.fps)
+                .collect()
         }
     };
     repeat_last(&mut w, t);
@@ -96,7 +108,11 @@ pub(crate) mod tests {
                 joint_vel.push(0.1 * j as f32 * t.cos());
             }
             for b in 0..DATA_BODY_NAMES.len() {
-                let off = if b == 5 { Vec3::zeros() } else { q * Vec3::new(0.1 * b as f32, 0.2, -0.3 - 0.1 * (b % 2) as f32) };
+                let off = if b == 5 {
+                    Vec3::zeros()
+                } else {
+                    q * Vec3::new(0.1 * b as f32, 0.2, -0.3 - 0.1 * (b % 2) as f32)
+                };
                 body_pos.extend([off.x, off.y, off.z]);
             }
         }

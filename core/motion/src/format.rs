@@ -122,14 +122,14 @@ pub struct Expect {
     pub fps: Option<f32>,
 }
 
-
 /// Writes a clip (validated first) atomically as a canonical `.clip.npz`.
 pub fn write_clip(path: &Path, clip: &Clip) -> Result<(), FormatError> {
     let p = path.display().to_string();
     clip.validate().map_err(|e| FormatError::Invalid { path: p.clone(), reason: e.to_string() })?;
     let (t, j, b) = (clip.frames(), clip.num_joints(), clip.body_names.len());
     let f32_tensor = |shape: Vec<usize>, v: &[f32]| {
-        Tensor::from_f32(shape, v).map_err(|e| FormatError::Invalid { path: p.clone(), reason: e.to_string() })
+        Tensor::from_f32(shape, v)
+            .map_err(|e| FormatError::Invalid { path: p.clone(), reason: e.to_string() })
     };
     let mut arrays = vec![
         ("root_pos".to_owned(), f32_tensor(vec![t, 3], &clip.root_pos)?),
@@ -167,13 +167,18 @@ pub fn write_clip(path: &Path, clip: &Clip) -> Result<(), FormatError> {
         skill: clip.skill.clone(),
         stage: clip.stage.clone(),
         key_frames: clip.key_frames.clone(),
-        object: clip.object.as_ref().map(|o| ObjectHeader { kind: o.kind, size: o.size, rule: o.rule.clone() }),
+        object: clip.object.as_ref().map(|o| ObjectHeader {
+            kind: o.kind,
+            size: o.size,
+            rule: o.rule.clone(),
+        }),
         provenance: clip.provenance.clone(),
         arrays: arrays.iter().map(|(n, t)| (n.clone(), t.shape().to_vec())).collect(),
         extra_values,
         extra_arrays,
     };
-    let json = serde_json::to_vec_pretty(&header).map_err(|e| FormatError::Invalid { path: p, reason: e.to_string() })?;
+    let json = serde_json::to_vec_pretty(&header)
+        .map_err(|e| FormatError::Invalid { path: p, reason: e.to_string() })?;
     write_npz(path, &arrays, &[("clip.json".to_owned(), json)])?;
     Ok(())
 }
@@ -183,13 +188,18 @@ pub fn read_clip(path: &Path, expect: &Expect) -> Result<Clip, FormatError> {
     let p = path.display().to_string();
     let invalid = |reason: String| FormatError::Invalid { path: p.clone(), reason };
     let npz = read_npz(path, MAX_ENTRY_BYTES)?;
-    let json = npz.file("clip.json").ok_or_else(|| invalid("no clip.json entry: not a physhsi canonical clip".into()))?;
+    let json = npz
+        .file("clip.json")
+        .ok_or_else(|| invalid("no clip.json entry: not a physhsi canonical clip".into()))?;
     let h: Header = serde_json::from_slice(json).map_err(|e| invalid(format!("clip.json: {e}")))?;
     if h.format != FORMAT_NAME {
         return Err(invalid(format!("format {:?}, expected {FORMAT_NAME:?}", h.format)));
     }
     if h.version != FORMAT_VERSION {
-        return Err(invalid(format!("format version {}, this reader understands version {FORMAT_VERSION}", h.version)));
+        return Err(invalid(format!(
+            "format version {}, this reader understands version {FORMAT_VERSION}",
+            h.version
+        )));
     }
     if let Some(names) = &expect.joint_names {
         check_joint_order(&h.joint_names, names).map_err(|e| invalid(format!("joint order: {e}")))?;
@@ -218,7 +228,8 @@ pub fn read_clip(path: &Path, expect: &Expect) -> Result<Clip, FormatError> {
     };
     let mut extras: Vec<(String, PyValue)> = Vec::new();
     for (k, entry) in &h.extra_arrays {
-        let t = npz.array(entry).ok_or_else(|| invalid(format!("extra array {entry} (key {k}) is missing")))?;
+        let t =
+            npz.array(entry).ok_or_else(|| invalid(format!("extra array {entry} (key {k}) is missing")))?;
         extras.push((k.clone(), PyValue::Tensor(t.clone())));
     }
     extras.extend(h.extra_values.iter().map(|(k, v)| (k.clone(), py_from_json(v))));
@@ -253,9 +264,13 @@ fn py_from_json(v: &serde_json::Value) -> PyValue {
     match v {
         J::Null => PyValue::None,
         J::Bool(b) => PyValue::Bool(*b),
-        J::Number(n) => n.as_i64().map_or_else(|| PyValue::Float(n.as_f64().unwrap_or(f64::NAN)), PyValue::Int),
+        J::Number(n) => {
+            n.as_i64().map_or_else(|| PyValue::Float(n.as_f64().unwrap_or(f64::NAN)), PyValue::Int)
+        }
         J::String(s) => PyValue::Str(s.clone()),
         J::Array(a) => PyValue::List(a.iter().map(py_from_json).collect()),
-        J::Object(m) => PyValue::Dict(m.iter().map(|(k, v)| (PyValue::Str(k.clone()), py_from_json(v))).collect()),
+        J::Object(m) => {
+            PyValue::Dict(m.iter().map(|(k, v)| (PyValue::Str(k.clone()), py_from_json(v))).collect())
+        }
     }
 }

@@ -13,7 +13,8 @@ use crate::pt::{PtArchive, PyValue};
 pub const DATA_FPS: f32 = 60.0;
 
 /// The keys every released motion clip has, consumed by the canonical layout.
-pub const ROBOT_KEYS: [&str; 6] = ["base_position", "base_quat", "base_height", "joint_position", "joint_velocity", "link_position"];
+pub const ROBOT_KEYS: [&str; 6] =
+    ["base_position", "base_quat", "base_height", "joint_position", "joint_velocity", "link_position"];
 
 /// Options of [`clip_from_pt`].
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -44,15 +45,22 @@ pub fn clip_from_pt(archive: &PtArchive, opts: &ImportOptions) -> Result<Clip, I
     let fail = |reason: String| ImportError { path: path.clone(), reason };
     let t = match archive.tensor("base_height") {
         Some(h) => h.shape().first().copied().unwrap_or(0),
-        None => return Err(fail("key \"base_height\" is missing or not a tensor; is this a motion clip?".into())),
+        None => {
+            return Err(fail(
+                "key \"base_height\" is missing or not a tensor; is this a motion clip?".into(),
+            ));
+        }
     };
     let joints = g1_joint_names();
     let rows = |key: &str, shape: &[usize]| -> Result<Vec<f32>, ImportError> {
-        let tensor = archive.tensor(key).ok_or_else(|| fail(format!("key {key:?} is missing or not a tensor")))?;
+        let tensor =
+            archive.tensor(key).ok_or_else(|| fail(format!("key {key:?} is missing or not a tensor")))?;
         if tensor.shape() != shape {
             return Err(fail(format!("key {key:?} has shape {:?}, expected {shape:?}", tensor.shape())));
         }
-        tensor.to_f32_vec().ok_or_else(|| fail(format!("key {key:?} has dtype {}, expected float", tensor.dtype().name())))
+        tensor
+            .to_f32_vec()
+            .ok_or_else(|| fail(format!("key {key:?} has dtype {}, expected float", tensor.dtype().name())))
     };
     let nb = DATA_BODY_NAMES.len();
     let stem = archive.path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
@@ -80,11 +88,15 @@ pub fn clip_from_pt(archive: &PtArchive, opts: &ImportOptions) -> Result<Clip, I
         },
         extras: archive.entries.iter().filter(|(k, _)| !ROBOT_KEYS.contains(&k.as_str())).cloned().collect(),
     };
-    if let Some(stage) = clip.skill.clone().filter(|s| ["pickUp", "carryWith", "putDown"].contains(&s.as_str())) {
+    if let Some(stage) =
+        clip.skill.clone().filter(|s| ["pickUp", "carryWith", "putDown"].contains(&s.as_str()))
+    {
         clip.stage = Some(stage);
     }
     if let Some(v) = archive.get("contact_index") {
-        let idx = v.as_i64().ok_or_else(|| fail(format!("key \"contact_index\" is a {}, expected an int", v.kind())))?;
+        let idx = v
+            .as_i64()
+            .ok_or_else(|| fail(format!("key \"contact_index\" is a {}, expected an int", v.kind())))?;
         let frame = usize::try_from(idx).ok().filter(|&f| f < t);
         let frame = frame.ok_or_else(|| fail(format!("key \"contact_index\" = {idx} is outside 0..{t}")))?;
         clip.key_frames.push(KeyFrame { name: "contact".into(), frame });

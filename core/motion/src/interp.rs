@@ -4,7 +4,9 @@
 use physhsi_math::{Quat, wrap_angle};
 
 /// How quaternions are interpolated between frames.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize, clap::ValueEnum,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum QuatInterp {
     /// Spherical linear interpolation (constant angular rate; the paper's intent).

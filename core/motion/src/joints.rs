@@ -84,7 +84,8 @@ pub enum JointOrderError {
 /// Reads a `joint_id.txt` file: lines `<index> <name>`, indices 0, 1, 2, … in order.
 pub fn read_joint_id_file(path: &Path) -> Result<Vec<String>, JointOrderError> {
     let p = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| JointOrderError::Io { path: p.clone(), source })?;
+    let text =
+        std::fs::read_to_string(path).map_err(|source| JointOrderError::Io { path: p.clone(), source })?;
     parse_joint_ids(&text).map_err(|(line, reason)| JointOrderError::Syntax { path: p, line, reason })
 }
 

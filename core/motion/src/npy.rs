@@ -44,7 +44,8 @@ pub fn encode_npy(t: &Tensor) -> Vec<u8> {
         [n] => format!("({n},)"),
         dims => format!("({})", dims.iter().map(usize::to_string).collect::<Vec<_>>().join(", ")),
     };
-    let mut header = format!("{{'descr': '{}', 'fortran_order': False, 'shape': {shape}, }}", t.dtype().npy_descr());
+    let mut header =
+        format!("{{'descr': '{}', 'fortran_order': False, 'shape': {shape}, }}", t.dtype().npy_descr());
     let unpadded = 10 + header.len() + 1;
     header.push_str(&" ".repeat((64 - unpadded % 64) % 64));
     header.push('\n');
@@ -64,7 +65,9 @@ pub fn decode_npy(bytes: &[u8]) -> Result<Tensor, String> {
     }
     let (hlen, start) = match bytes[6] {
         1 => (usize::from(u16::from_le_bytes([bytes[8], bytes[9]])), 10usize),
-        2 | 3 if bytes.len() >= 12 => (u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize, 12),
+        2 | 3 if bytes.len() >= 12 => {
+            (u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize, 12)
+        }
         v => return Err(format!("unsupported .npy version {v}")),
     };
     let end = start.checked_add(hlen).filter(|&e| e <= bytes.len()).ok_or("truncated header")?;
@@ -92,7 +95,11 @@ pub fn decode_npy(bytes: &[u8]) -> Result<Tensor, String> {
 
 /// Writes `arrays` as an `.npz` (stored entries `<name>.npy`) plus optional extra raw entries,
 /// atomically: to a temporary file next to `path`, then renamed.
-pub fn write_npz(path: &Path, arrays: &[(String, Tensor)], extra_files: &[(String, Vec<u8>)]) -> Result<(), NpyError> {
+pub fn write_npz(
+    path: &Path,
+    arrays: &[(String, Tensor)],
+    extra_files: &[(String, Vec<u8>)],
+) -> Result<(), NpyError> {
     let p = path.display().to_string();
     let tmp = path.with_extension("npz.tmp");
     let io = |source| NpyError::Io { path: p.clone(), source };
@@ -198,8 +205,12 @@ mod tests {
         let path = dir.path().join("a.npz");
         let a = Tensor::from_f32(vec![3], &[1.0, 2.0, 3.0]).expect("fits");
         let b = Tensor::from_bytes(DType::F64, vec![1, 1], 2.5f64.to_le_bytes().to_vec()).expect("fits");
-        write_npz(&path, &[("a".into(), a.clone()), ("b".into(), b.clone())], &[("meta.json".into(), b"{}".to_vec())])
-            .expect("writes");
+        write_npz(
+            &path,
+            &[("a".into(), a.clone()), ("b".into(), b.clone())],
+            &[("meta.json".into(), b"{}".to_vec())],
+        )
+        .expect("writes");
         let npz = read_npz(&path, 1 << 20).expect("reads");
         assert_eq!(npz.array("a"), Some(&a));
         assert_eq!(npz.array("b"), Some(&b));

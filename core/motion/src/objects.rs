@@ -45,7 +45,12 @@ pub struct StandUpRule {
 
 impl Default for StandUpRule {
     fn default() -> Self {
-        Self { recentre_xy: true, chair_offset: [0.0, 0.05, -0.18], yaw: -std::f32::consts::FRAC_PI_2, absolute_base_height: false }
+        Self {
+            recentre_xy: true,
+            chair_offset: [0.0, 0.05, -0.18],
+            yaw: -std::f32::consts::FRAC_PI_2,
+            absolute_base_height: false,
+        }
     }
 }
 
@@ -108,7 +113,8 @@ impl ObjectRule {
             ObjectRule::None => None,
             ObjectRule::CarriedBox | ObjectRule::FarTarget => {
                 let off = f32_rows(archive, "box_pos_local", t, 3)?;
-                let pos = (0..t).map(|i| clip.root_pos_at(i) + Vec3::new(off[3 * i], off[3 * i + 1], off[3 * i + 2]));
+                let pos = (0..t)
+                    .map(|i| clip.root_pos_at(i) + Vec3::new(off[3 * i], off[3 * i + 1], off[3 * i + 2]));
                 let (kind, quat): (ObjectKind, Vec<Quat>) = if *self == ObjectRule::CarriedBox {
                     (ObjectKind::Box, (0..t).map(|i| yaw_quat(heading(&clip.root_rot_at(i)))).collect())
                 } else {
@@ -138,12 +144,18 @@ impl ObjectRule {
                 let bias = scalar(archive, "base_height_bias")?;
                 let first = clip.root_pos_at(0);
                 let dxy = if r.recentre_xy { Vec3::new(-first.x, -first.y, 0.0) } else { Vec3::zeros() };
-                shift_root(clip, dxy + Vec3::new(0.0, 0.0, bias), "stand_up_chair.recentre_xy + base_height_bias");
+                shift_root(
+                    clip,
+                    dxy + Vec3::new(0.0, 0.0, bias),
+                    "stand_up_chair.recentre_xy + base_height_bias",
+                );
                 if r.absolute_base_height {
                     for i in 0..t {
                         clip.base_height[i] = clip.root_pos[3 * i + 2];
                     }
-                    clip.provenance.adjustments.push("base_height := absolute pelvis z (stand_up_chair.absolute_base_height)".into());
+                    clip.provenance.adjustments.push(
+                        "base_height := absolute pelvis z (stand_up_chair.absolute_base_height)".into(),
+                    );
                 }
                 let chair = clip.root_pos_at(0) + Vec3::from(r.chair_offset);
                 clip.provenance.adjustments.push(format!(
@@ -180,7 +192,9 @@ fn shift_root(clip: &mut Clip, d: Vec3, rule: &str) {
 
 fn f32_rows(archive: &PtArchive, key: &str, rows: usize, cols: usize) -> Result<Vec<f32>, String> {
     let t = archive.tensor(key).ok_or(format!("key {key:?} is missing or not a tensor"))?;
-    let v = t.to_f32_vec().ok_or(format!("key {key:?} has dtype {}, expected a float tensor", t.dtype().name()))?;
+    let v = t
+        .to_f32_vec()
+        .ok_or(format!("key {key:?} has dtype {}, expected a float tensor", t.dtype().name()))?;
     if v.len() != rows * cols {
         return Err(format!("key {key:?} has shape {:?}, expected {rows}×{cols} values", t.shape()));
     }
@@ -189,8 +203,12 @@ fn f32_rows(archive: &PtArchive, key: &str, rows: usize, cols: usize) -> Result<
 
 fn scalar(archive: &PtArchive, key: &str) -> Result<f32, String> {
     match archive.get(key) {
-        Some(PyValue::Tensor(t)) if t.numel() == 1 => Ok(t.to_f32_vec().and_then(|v| v.first().copied()).unwrap_or(f32::NAN)),
-        Some(v) => v.as_f64().map(|x| x as f32).ok_or(format!("key {key:?} is a {}, expected a number", v.kind())),
+        Some(PyValue::Tensor(t)) if t.numel() == 1 => {
+            Ok(t.to_f32_vec().and_then(|v| v.first().copied()).unwrap_or(f32::NAN))
+        }
+        Some(v) => {
+            v.as_f64().map(|x| x as f32).ok_or(format!("key {key:?} is a {}, expected a number", v.kind()))
+        }
         None => Err(format!("key {key:?} is missing")),
     }
 }

@@ -53,10 +53,16 @@ pub struct SkillConfigError {
 impl SkillConfig {
     /// Reads and validates a skill YAML file.
     pub fn read(path: &Path) -> Result<Self, SkillConfigError> {
-        let err = |place: &str, reason: String| SkillConfigError { path: path.to_path_buf(), place: place.into(), reason };
+        let err = |place: &str, reason: String| SkillConfigError {
+            path: path.to_path_buf(),
+            place: place.into(),
+            reason,
+        };
         let text = std::fs::read_to_string(path).map_err(|e| err("file", e.to_string()))?;
         let base = path.parent().unwrap_or(Path::new("."));
-        Self::parse(&text, base).map_err(|(place, reason)| err(&place, reason)).map(|skills| Self { path: path.to_path_buf(), skills })
+        Self::parse(&text, base)
+            .map_err(|(place, reason)| err(&place, reason))
+            .map(|skills| Self { path: path.to_path_buf(), skills })
     }
 
     /// Parses YAML text; clip files are resolved against `base`. The error is (place, reason).
@@ -78,7 +84,9 @@ impl SkillConfig {
             let clips = items
                 .iter()
                 .enumerate()
-                .map(|(i, item)| parse_clip(item, base).map_err(|(f, r)| (format!("motions.{name}[{i}]{f}"), r)))
+                .map(|(i, item)| {
+                    parse_clip(item, base).map_err(|(f, r)| (format!("motions.{name}[{i}]{f}"), r))
+                })
                 .collect::<Result<Vec<_>, _>>()?;
             skills.push(SkillEntry { name: name.clone(), clips });
         }
@@ -115,7 +123,12 @@ fn parse_clip(item: &Yaml, base: &Path) -> Result<ClipEntry, (String, String)> {
         Yaml::Array(a) if a.is_empty() => None,
         Yaml::Array(a) => match (a.len(), a.first().and_then(number), a.get(1).and_then(number)) {
             (2, Some(lo), Some(hi)) if lo <= hi => Some((lo as f32, hi as f32)),
-            _ => return Err((".rsi_skipped_range".into(), format!("{a:?} is not [] or [lo, hi] with lo ≤ hi"))),
+            _ => {
+                return Err((
+                    ".rsi_skipped_range".into(),
+                    format!("{a:?} is not [] or [lo, hi] with lo ≤ hi"),
+                ));
+            }
         },
         other => return Err((".rsi_skipped_range".into(), format!("{other:?} is not a list"))),
     };
@@ -154,7 +167,8 @@ mod tests {
     fn every_released_config_parses_and_its_files_exist() {
         let assets = physhsi_assets::assets_or_skip!();
         let mut n = 0;
-        for task in ["carrybox", "sitdown", "liedown", "standup", "styleloco_dinosaur", "styleloco_highknee"] {
+        for task in ["carrybox", "sitdown", "liedown", "standup", "styleloco_dinosaur", "styleloco_highknee"]
+        {
             let cfg = SkillConfig::read(&assets.skill_config(task)).expect("config parses");
             for clip in cfg.skills.iter().flat_map(|s| &s.clips) {
                 assert!(clip.file.is_file(), "{}", clip.file.display());

@@ -2,7 +2,8 @@
 //!
 //! One "step" is what a simulation run records per policy step and environment: one
 //! `FrameTransforms` with `links` transforms, one `SceneUpdate` snapshot with `objects` boxes
-//! and one JSON audit record. Run it in release (`physhsi bench record`, or
+//! and one JSON audit record. A second measurement writes 1 000 small JSON messages, the case
+//! `rust_stack.md` §4 timed with plain mcap 0.26 (6.0 ms). Run it in release (`physhsi bench record`, or
 //! `cargo test --release -p physhsi-record --lib bench -- --ignored --nocapture`).
 
 use std::collections::BTreeMap;
@@ -34,11 +35,7 @@ pub struct BenchConfig {
 
 impl Default for BenchConfig {
     fn default() -> Self {
-        BenchConfig {
-            steps: 5_000,
-            links: 30,
-            objects: 4,
-        }
+        BenchConfig { steps: 5_000, links: 30, objects: 4 }
     }
 }
 
@@ -55,6 +52,14 @@ pub struct BenchReport {
     pub read_steps_per_s: f64,
     /// Compressed file size per step, bytes.
     pub bytes_per_step: f64,
+    /// Writing 1 000 small JSON messages (`{"step", "value"}`) and finishing the file, ms.
+    pub json_1000_ms: f64,
+}
+
+#[derive(Serialize, schemars::JsonSchema)]
+struct BenchValue {
+    step: u64,
+    value: f64,
 }
 
 #[derive(Serialize, schemars::JsonSchema)]
@@ -91,9 +96,7 @@ pub fn run(config: &BenchConfig) -> Result<BenchReport> {
         let entities: Vec<Entity> = (0..config.objects)
             .map(|k| {
                 Entity::new(format!("object_{k}"), topics::WORLD_FRAME).with(Primitive::new(
-                    Shape::Box {
-                        size: Vector3::new(0.4, 0.3, 0.25),
-                    },
+                    Shape::Box { size: Vector3::new(0.4, 0.3, 0.25) },
                     Isometry3::translation(k as f32, s, 0.125),
                     Color::CARDBOARD,
                 ))
@@ -129,6 +132,7 @@ pub fn run(config: &BenchConfig) -> Result<BenchReport> {
             format!("decoded {decoded} complete transform messages, wrote {}", config.steps),
         ));
     }
+    let json_1000_ms = json_1000(&dir.path().join("json.mcap"))? * 1e3;
     let steps = config.steps as f64;
     Ok(BenchReport {
         steps: config.steps,
@@ -136,7 +140,21 @@ pub fn run(config: &BenchConfig) -> Result<BenchReport> {
         write_steps_per_s: steps / write_s,
         read_steps_per_s: steps / read_s,
         bytes_per_step: finished.size_bytes as f64 / steps,
+        json_1000_ms,
     })
+}
+
+/// Seconds to write 1 000 small JSON messages to `path` and finish the file.
+fn json_1000(path: &std::path::Path) -> Result<f64> {
+    let schema = JsonSchema::derive::<BenchValue>("physhsi.BenchValue")?;
+    let start = Instant::now();
+    let mut recorder = Recorder::create(path)?;
+    for step in 0..1_000_u64 {
+        let value = BenchValue { step, value: step as f64 * 0.5 };
+        recorder.log_json("/values", StepClock::POLICY_50HZ.at(step), &schema, &value)?;
+    }
+    recorder.finish()?;
+    Ok(start.elapsed().as_secs_f64())
 }
 
 #[cfg(test)]
@@ -145,15 +163,11 @@ mod tests {
 
     #[test]
     fn small_benchmark_round_trips() {
-        let report = run(&BenchConfig {
-            steps: 20,
-            links: 3,
-            objects: 2,
-        })
-        .expect("benchmark runs");
+        let report = run(&BenchConfig { steps: 20, links: 3, objects: 2 }).expect("benchmark runs");
         assert_eq!(report.steps, 20);
         assert_eq!(report.messages, 60);
         assert!(report.bytes_per_step > 0.0);
+        assert!(report.json_1000_ms > 0.0);
     }
 
     #[test]

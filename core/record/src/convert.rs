@@ -13,11 +13,7 @@ use crate::error::{Result, invalid};
 
 /// A nalgebra vector as a Foxglove vector.
 pub fn vector_to_foxglove(v: &Vector3<f32>) -> FoxVector3 {
-    FoxVector3 {
-        x: f64::from(v.x),
-        y: f64::from(v.y),
-        z: f64::from(v.z),
-    }
+    FoxVector3 { x: f64::from(v.x), y: f64::from(v.y), z: f64::from(v.z) }
 }
 
 /// A Foxglove vector as a nalgebra vector (narrowed to f32).
@@ -28,12 +24,7 @@ pub fn vector_from_foxglove(v: &FoxVector3) -> Vector3<f32> {
 /// A unit quaternion as a Foxglove quaternion (x, y, z, w).
 pub fn quaternion_to_foxglove(q: &UnitQuaternion<f32>) -> Quaternion {
     let [x, y, z, w] = quat_to_xyzw(q);
-    Quaternion {
-        x: f64::from(x),
-        y: f64::from(y),
-        z: f64::from(z),
-        w: f64::from(w),
-    }
+    Quaternion { x: f64::from(x), y: f64::from(y), z: f64::from(z), w: f64::from(w) }
 }
 
 /// A Foxglove quaternion as a unit quaternion, normalising it.
@@ -64,11 +55,7 @@ pub fn pose_to_foxglove(pose: &Isometry3<f32>) -> Pose {
 
 /// A Foxglove pose as an isometry (missing position = origin, missing orientation = identity).
 pub fn pose_from_foxglove(pose: &Pose) -> Result<Isometry3<f32>> {
-    let translation = pose
-        .position
-        .as_ref()
-        .map(vector_from_foxglove)
-        .unwrap_or_else(Vector3::zeros);
+    let translation = pose.position.as_ref().map(vector_from_foxglove).unwrap_or_else(Vector3::zeros);
     let rotation = match &pose.orientation {
         Some(q) => quaternion_from_foxglove(q)?,
         None => UnitQuaternion::identity(),
@@ -99,18 +86,10 @@ mod tests {
     fn missing_fields_default_and_zero_quaternion_is_rejected() {
         let empty = pose_from_foxglove(&Pose::default()).expect("empty pose is the identity");
         assert_eq!(empty, Isometry3::identity());
-        let zero = Pose {
-            position: None,
-            orientation: Some(Quaternion::default()),
-        };
+        let zero = Pose { position: None, orientation: Some(Quaternion::default()) };
         let err = pose_from_foxglove(&zero).expect_err("zero quaternion");
         assert!(err.to_string().contains("non-zero quaternion"), "{err}");
-        let scaled = Quaternion {
-            x: 0.0,
-            y: 0.0,
-            z: 2.0,
-            w: 2.0,
-        };
+        let scaled = Quaternion { x: 0.0, y: 0.0, z: 2.0, w: 2.0 };
         let q = quaternion_from_foxglove(&scaled).expect("non-unit quaternions are normalised");
         assert!((q.angle() - std::f32::consts::FRAC_PI_2).abs() < 1e-6);
     }

@@ -34,9 +34,7 @@ pub enum RecordError {
         reason: String,
     },
     /// A topic is used with a schema other than the one it was created with.
-    #[error(
-        "topic `{topic}` already carries schema `{existing}`; it cannot also carry `{requested}`"
-    )]
+    #[error("topic `{topic}` already carries schema `{existing}`; it cannot also carry `{requested}`")]
     TopicSchemaConflict {
         /// The topic.
         topic: String,
@@ -103,7 +101,9 @@ pub enum RecordError {
         found: String,
     },
     /// One message's bytes do not decode with the topic's schema.
-    #[error("decoding message #{sequence} (log time {log_time_ns} ns) on topic `{topic}` in `{path}`: {reason}")]
+    #[error(
+        "decoding message #{sequence} (log time {log_time_ns} ns) on topic `{topic}` in `{path}`: {reason}"
+    )]
     Decode {
         /// The file.
         path: PathBuf,
@@ -133,8 +133,5 @@ pub type Result<T, E = RecordError> = std::result::Result<T, E>;
 
 /// Builds an [`RecordError::InvalidInput`].
 pub(crate) fn invalid(field: impl Into<String>, reason: impl Into<String>) -> RecordError {
-    RecordError::InvalidInput {
-        field: field.into(),
-        reason: reason.into(),
-    }
+    RecordError::InvalidInput { field: field.into(), reason: reason.into() }
 }

@@ -27,11 +27,7 @@ impl Mono8Image {
     /// Checks that `pixels` holds exactly `width · height` values.
     pub fn new(width: u32, height: u32, pixels: Vec<u8>) -> Result<Self> {
         check_mono8_len(width, height, pixels.len(), "mono8 image pixels")?;
-        Ok(Mono8Image {
-            width,
-            height,
-            pixels,
-        })
+        Ok(Mono8Image { width, height, pixels })
     }
 
     /// Decodes a `foxglove.RawImage` holding `mono8` (or its alias `8UC1`) pixels, dropping any
@@ -60,14 +56,9 @@ impl Mono8Image {
                 ),
             ));
         }
-        let pixels = (0..height)
-            .flat_map(|row| image.data[row * step..row * step + width].iter().copied())
-            .collect();
-        Ok(Mono8Image {
-            width: image.width,
-            height: image.height,
-            pixels,
-        })
+        let pixels =
+            (0..height).flat_map(|row| image.data[row * step..row * step + width].iter().copied()).collect();
+        Ok(Mono8Image { width: image.width, height: image.height, pixels })
     }
 
     /// This image as a `foxglove.RawImage` in `frame_id`, stamped `time`.
@@ -144,10 +135,9 @@ impl ImageFormat {
         match image.format.to_ascii_lowercase().as_str() {
             "jpeg" | "jpg" => Ok(ImageFormat::Jpeg),
             "png" => Ok(ImageFormat::Png),
-            other => Err(invalid(
-                "compressed image format",
-                format!("got `{other}`; expected `jpeg` or `png`"),
-            )),
+            other => {
+                Err(invalid("compressed image format", format!("got `{other}`; expected `jpeg` or `png`")))
+            }
         }
     }
 }
@@ -205,10 +195,7 @@ impl PinholeIntrinsics {
         if calibration.k.len() != 9 {
             return Err(invalid(
                 "camera calibration K",
-                format!(
-                    "got {} values; expected a 3×3 row-major matrix (9 values)",
-                    calibration.k.len()
-                ),
+                format!("got {} values; expected a 3×3 row-major matrix (9 values)", calibration.k.len()),
             ));
         }
         let k = &calibration.k;
@@ -239,15 +226,9 @@ mod tests {
         };
         let image = Mono8Image::from_raw_image(&raw).expect("valid padded image");
         assert_eq!(image.pixels, vec![1, 2, 3, 4]);
-        let short = RawImage {
-            data: vec![1, 2, 99, 3].into(),
-            ..raw.clone()
-        };
+        let short = RawImage { data: vec![1, 2, 99, 3].into(), ..raw.clone() };
         assert!(Mono8Image::from_raw_image(&short).is_err());
-        let rgb = RawImage {
-            encoding: "rgb8".into(),
-            ..raw
-        };
+        let rgb = RawImage { encoding: "rgb8".into(), ..raw };
         let err = Mono8Image::from_raw_image(&rgb).expect_err("rgb8 is not mono8");
         assert!(err.to_string().contains("rgb8"), "{err}");
     }
@@ -267,14 +248,7 @@ mod tests {
 
     #[test]
     fn calibration_round_trips_and_rejects_bad_focal_length() {
-        let intr = PinholeIntrinsics {
-            width: 640,
-            height: 480,
-            fx: 303.5,
-            fy: 304.0,
-            cx: 320.5,
-            cy: 239.5,
-        };
+        let intr = PinholeIntrinsics { width: 640, height: 480, fx: 303.5, fy: 304.0, cx: 320.5, cy: 239.5 };
         let cal = intr.to_calibration(Time::ZERO, "d455_optical").expect("valid");
         assert_eq!(cal.p[0], 303.5);
         assert_eq!(cal.p[6], 239.5);

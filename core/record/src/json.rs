@@ -30,18 +30,14 @@ impl JsonSchema {
                 format!("JSON schema `{name}`"),
                 format!("expected a JSON object; got `{other}`"),
             )),
-            Err(e) => Err(invalid(
-                format!("JSON schema `{name}`"),
-                format!("not valid JSON: {e}"),
-            )),
+            Err(e) => Err(invalid(format!("JSON schema `{name}`"), format!("not valid JSON: {e}"))),
         }
     }
 
     /// The schema `schemars` derives for `T` (draft-07, sub-schemas inlined), named `name`.
     pub fn derive<T: schemars::JsonSchema>(name: impl Into<String>) -> Result<Self> {
-        let generator = SchemaSettings::draft07()
-            .with(|settings| settings.inline_subschemas = true)
-            .into_generator();
+        let generator =
+            SchemaSettings::draft07().with(|settings| settings.inline_subschemas = true).into_generator();
         let schema = generator.into_root_schema_for::<T>();
         Self::new(name, schema.as_value().to_string())
     }
@@ -79,10 +75,7 @@ mod tests {
         let schema = JsonSchema::derive::<Outer>("test.Outer").expect("derivable");
         let value: serde_json::Value = serde_json::from_str(schema.text()).expect("valid JSON");
         assert_eq!(value["properties"]["step"]["type"], "integer");
-        assert_eq!(
-            value["properties"]["inner"]["properties"]["value"]["type"],
-            "number"
-        );
+        assert_eq!(value["properties"]["inner"]["properties"]["value"]["type"], "number");
         assert!(!schema.text().contains("$ref"), "{}", schema.text());
     }
 

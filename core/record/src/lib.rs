@@ -11,6 +11,30 @@
 //! - Writing is atomic: a temporary file renamed by [`Recorder::finish`].
 //!
 //! Topics, frames and units the project uses are listed in [`topics`] and `docs/recording.md`.
+//!
+//! ```
+//! use nalgebra::Isometry3;
+//! use physhsi_record::messages::FrameTransforms;
+//! use physhsi_record::{Recorder, RecordingReader, StepClock, Transform, topics};
+//!
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! # let dir = tempfile::tempdir()?;
+//! let path = dir.path().join("run.mcap");
+//! let clock = StepClock::POLICY_50HZ;
+//! let mut recorder = Recorder::create(&path)?;
+//! for step in 0..3 {
+//!     let pelvis = Isometry3::translation(0.1 * step as f32, 0.0, 0.78);
+//!     let tf = [Transform::new(topics::WORLD_FRAME, "pelvis", &pelvis)];
+//!     recorder.frame_transforms(topics::TF, clock.at(step), &tf)?;
+//! }
+//! recorder.finish()?; // only now does `run.mcap` appear
+//!
+//! let reader = RecordingReader::open(&path)?;
+//! let last = reader.messages::<FrameTransforms>(topics::TF)?.last().transpose()?;
+//! assert_eq!(last.map(|m| m.log_time.nanos()), Some(40_000_000));
+//! # Ok(())
+//! # }
+//! ```
 
 pub mod bench;
 pub mod convert;

@@ -54,21 +54,14 @@ impl Provenance {
     }
 
     /// Rebuilds the provenance from metadata entries; `tool` and `version` are required.
-    pub(crate) fn from_entries(
-        entries: &BTreeMap<String, String>,
-    ) -> Result<Self, ProvenanceError> {
+    pub(crate) fn from_entries(entries: &BTreeMap<String, String>) -> Result<Self, ProvenanceError> {
         let required = |key: &str| {
-            entries
-                .get(key)
-                .cloned()
-                .ok_or_else(|| ProvenanceError(format!("missing key `{key}`")))
+            entries.get(key).cloned().ok_or_else(|| ProvenanceError(format!("missing key `{key}`")))
         };
         let seed = match entries.get(KEY_SEED) {
             None => None,
             Some(text) => Some(text.parse::<u64>().map_err(|_| {
-                ProvenanceError(format!(
-                    "key `seed` holds `{text}`; expected an unsigned integer"
-                ))
+                ProvenanceError(format!("key `seed` holds `{text}`; expected an unsigned integer"))
             })?),
         };
         let extra = entries

@@ -62,6 +62,8 @@ pub struct RecordingReader {
     channels: Vec<ChannelInfo>,
     metadata: Vec<MetadataRecord>,
     schemas: BTreeMap<u16, Vec<u8>>,
+    record_limit: usize,
+    truncated: bool,
 }
 
 impl std::fmt::Debug for RecordingReader {
@@ -81,12 +83,7 @@ impl RecordingReader {
     /// [`RecordError::Truncated`] when it ends before the closing magic, and
     /// [`RecordError::Corrupt`] when its records or chunks do not parse.
     pub fn open(path: impl AsRef<Path>) -> Result<Self> {
-        let path = path.as_ref().to_path_buf();
-        let bytes = std::fs::read(&path).map_err(|source| RecordError::Io {
-            action: "reading recording",
-            path: path.clone(),
-            source,
-        })?;
+        let (path, bytes) = read_file(path.as_ref())?;
         Self::from_bytes(path, bytes)
     }
 
@@ -94,20 +91,39 @@ impl RecordingReader {
     pub fn from_bytes(path: impl Into<PathBuf>, bytes: Vec<u8>) -> Result<Self> {
         let path = path.into();
         check_magic(&path, &bytes)?;
-        let corrupt = |source| RecordError::Corrupt {
-            path: path.clone(),
-            source,
-        };
-        let scan = match mcap::Summary::read(&bytes).map_err(corrupt)? {
-            Some(summary) => Scan::from_summary(&bytes, &summary).map_err(corrupt)?,
-            None => Scan::linear(&bytes).map_err(corrupt)?,
-        };
+        Self::scanned(path, bytes, false)
+    }
+
+    /// Like [`open`](Self::open), but also salvages a truncated file (a robot log whose writer
+    /// lost power): every message before the cut is readable, up to and including the
+    /// decodable part of the last, incomplete chunk (whose CRC cannot be checked); iteration
+    /// ends silently at the cut. [`is_truncated`](Self::is_truncated) tells which case it was.
+    pub fn open_truncated(path: impl AsRef<Path>) -> Result<Self> {
+        let (path, bytes) = read_file(path.as_ref())?;
+        match check_magic(&path, &bytes) {
+            Ok(()) => Self::scanned(path, bytes, false),
+            Err(RecordError::Truncated { .. }) => Self::scanned(path, bytes, true),
+            Err(e) => Err(e),
+        }
+    }
+
+    /// True when the reader was opened by [`open_truncated`](Self::open_truncated) on a file
+    /// that lacks its end.
+    pub fn is_truncated(&self) -> bool {
+        self.truncated
+    }
+
+    fn scanned(path: PathBuf, bytes: Vec<u8>, truncated: bool) -> Result<Self> {
+        let scan = Scan::of(&bytes, truncated)
+            .map_err(|source| RecordError::Corrupt { path: path.clone(), source })?;
         Ok(RecordingReader {
             path,
             bytes,
             channels: scan.channels,
             metadata: scan.metadata,
             schemas: scan.schemas,
+            record_limit: scan.record_limit,
+            truncated,
         })
     }
 
@@ -123,19 +139,11 @@ impl RecordingReader {
 
     /// The channel of `topic`, or [`RecordError::UnknownTopic`] listing the topics present.
     pub fn channel(&self, topic: &str) -> Result<&ChannelInfo> {
-        self.channels
-            .iter()
-            .find(|c| c.topic == topic)
-            .ok_or_else(|| RecordError::UnknownTopic {
-                path: self.path.clone(),
-                topic: topic.to_owned(),
-                available: self
-                    .channels
-                    .iter()
-                    .map(|c| c.topic.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            })
+        self.channels.iter().find(|c| c.topic == topic).ok_or_else(|| RecordError::UnknownTopic {
+            path: self.path.clone(),
+            topic: topic.to_owned(),
+            available: self.channels.iter().map(|c| c.topic.as_str()).collect::<Vec<_>>().join(", "),
+        })
     }
 
     /// All metadata records in file order.
@@ -148,13 +156,11 @@ impl RecordingReader {
         let Some(record) = self.metadata.iter().find(|m| m.name == PROVENANCE_RECORD) else {
             return Ok(None);
         };
-        Provenance::from_entries(&record.entries)
-            .map(Some)
-            .map_err(|e| RecordError::Metadata {
-                path: self.path.clone(),
-                record: record.name.clone(),
-                reason: e.0,
-            })
+        Provenance::from_entries(&record.entries).map(Some).map_err(|e| RecordError::Metadata {
+            path: self.path.clone(),
+            record: record.name.clone(),
+            reason: e.0,
+        })
     }
 
     /// The JSON Schema stored for a JSON topic.
@@ -172,26 +178,22 @@ impl RecordingReader {
     /// topic's schema is `M`'s (name, `protobuf` schema and message encoding).
     pub fn messages<M>(&self, topic: &str) -> Result<impl Iterator<Item = Result<Stamped<M>>> + '_>
     where
-        M: Encode + prost::Message + Default,
+        M: Encode + prost::Message + Default + 'static,
     {
         let schema = M::get_schema().map(|s| s.name).unwrap_or_default();
         let channel_id = self.expect_channel(topic, Some(&schema), "protobuf", "protobuf")?.id;
-        Ok(self.decoded(topic, channel_id, |data| {
-            M::decode(data).map_err(|e| e.to_string())
-        }))
+        Ok(self.decoded(topic, channel_id, |data| M::decode(data).map_err(|e| e.to_string())))
     }
 
     /// The messages of a JSON topic deserialized into `T` (use `serde_json::Value` for
     /// untyped access). With `schema_name`, the topic's schema must have that name.
-    pub fn json_messages<T: DeserializeOwned>(
+    pub fn json_messages<T: DeserializeOwned + 'static>(
         &self,
         topic: &str,
         schema_name: Option<&str>,
     ) -> Result<impl Iterator<Item = Result<Stamped<T>>> + '_> {
         let channel_id = self.expect_channel(topic, schema_name, "jsonschema", "json")?.id;
-        Ok(self.decoded(topic, channel_id, |data| {
-            serde_json::from_slice(data).map_err(|e| e.to_string())
-        }))
+        Ok(self.decoded(topic, channel_id, |data| serde_json::from_slice(data).map_err(|e| e.to_string())))
     }
 
     /// Looks `topic` up and checks its schema name (when given) and encodings.
@@ -233,52 +235,65 @@ impl RecordingReader {
         decode: impl Fn(&[u8]) -> std::result::Result<T, String> + 'a,
     ) -> impl Iterator<Item = Result<Stamped<T>>> + 'a {
         let topic = topic.to_owned();
-        let stream = message_stream(&self.bytes);
-        let (stream, start_error) = match stream {
-            Ok(s) => (Some(s), None),
-            Err(source) => (None, Some(self.corrupt(source))),
-        };
-        start_error
-            .into_iter()
-            .map(Err)
-            .chain(stream.into_iter().flatten().filter_map(move |item| {
-                let message = match item {
-                    Ok(m) => m,
-                    Err(source) => return Some(Err(self.corrupt(source))),
-                };
-                if message.channel.id != channel_id {
-                    return None;
-                }
-                Some(
-                    decode(&message.data)
-                        .map(|decoded| Stamped {
-                            log_time: Time::from_nanos(message.log_time),
-                            publish_time: Time::from_nanos(message.publish_time),
-                            sequence: message.sequence,
-                            message: decoded,
-                        })
-                        .map_err(|reason| RecordError::Decode {
-                            path: self.path.clone(),
-                            topic: topic.clone(),
-                            sequence: message.sequence,
-                            log_time_ns: message.log_time,
-                            reason,
-                        }),
-                )
-            }))
+        message_stream(&self.bytes, self.record_limit, self.truncated).filter_map(move |item| {
+            let message = match item {
+                Ok(m) => m,
+                Err(source) => return Some(Err(self.corrupt(source))),
+            };
+            if message.channel.id != channel_id {
+                return None;
+            }
+            Some(
+                decode(&message.data)
+                    .map(|decoded| Stamped {
+                        log_time: Time::from_nanos(message.log_time),
+                        publish_time: Time::from_nanos(message.publish_time),
+                        sequence: message.sequence,
+                        message: decoded,
+                    })
+                    .map_err(|reason| RecordError::Decode {
+                        path: self.path.clone(),
+                        topic: topic.clone(),
+                        sequence: message.sequence,
+                        log_time_ns: message.log_time,
+                        reason,
+                    }),
+            )
+        })
     }
 
     fn corrupt(&self, source: mcap::McapError) -> RecordError {
-        RecordError::Corrupt {
-            path: self.path.clone(),
-            source,
-        }
+        RecordError::Corrupt { path: self.path.clone(), source }
     }
 }
 
-/// A message stream that verifies chunk CRCs, so damaged chunks are reported, not decoded.
-fn message_stream(bytes: &[u8]) -> mcap::McapResult<mcap::MessageStream<'_>> {
-    mcap::MessageStream::new_with_options(bytes, mcap::read::Options::ValidateChunkCrcs.into())
+/// The file's path and contents.
+fn read_file(path: &Path) -> Result<(PathBuf, Vec<u8>)> {
+    let bytes = std::fs::read(path).map_err(|source| RecordError::Io {
+        action: "reading recording",
+        path: path.to_path_buf(),
+        source,
+    })?;
+    Ok((path.to_path_buf(), bytes))
+}
+
+/// A message stream that verifies chunk and data-section CRCs and refuses records longer than
+/// `record_limit` bytes, so damaged chunks are reported rather than decoded — and a damaged
+/// length field cannot make the decompressor allocate exabytes and abort the process
+/// (`mcap::MessageStream` of mcap 0.26 sets no such limit). With `truncated`, the stream
+/// needs no end magic or data-section CRC and ends at the first error (the cut).
+fn message_stream(
+    bytes: &[u8],
+    record_limit: usize,
+    truncated: bool,
+) -> impl Iterator<Item = mcap::McapResult<mcap::Message<'static>>> + '_ {
+    let options = mcap::sans_io::LinearReaderOptions::default()
+        .with_validate_chunk_crcs(true)
+        .with_validate_data_section_crc(!truncated)
+        .with_skip_end_magic(truncated)
+        .with_record_length_limit(record_limit);
+    mcap::io::MessageReader::new_with_options(std::io::Cursor::new(bytes), options)
+        .take_while(move |item| !(truncated && item.is_err()))
 }
 
 /// Distinguishes "not MCAP" (bad leading magic) from "truncated" (no closing magic).
@@ -290,11 +305,7 @@ fn check_magic(path: &Path, bytes: &[u8]) -> Result<()> {
             reason: if bytes.is_empty() {
                 "the file is empty".to_owned()
             } else {
-                format!(
-                    "it starts with [{}] instead of the MCAP magic {:02X?}",
-                    head.join(" "),
-                    mcap::MAGIC
-                )
+                format!("it starts with [{}] instead of the MCAP magic {:02X?}", head.join(" "), mcap::MAGIC)
             },
         });
     }
@@ -310,63 +321,69 @@ fn check_magic(path: &Path, bytes: &[u8]) -> Result<()> {
     Ok(())
 }
 
+/// The largest uncompressed chunk accepted (1 GiB; the recorder writes 1 MiB chunks). A
+/// damaged size field must give an error, not an allocation of exabytes that aborts the process.
+const MAX_CHUNK_BYTES: u64 = 1 << 30;
+
 /// Channels, schemas and metadata gathered when opening a file.
 struct Scan {
     channels: Vec<ChannelInfo>,
     metadata: Vec<MetadataRecord>,
     schemas: BTreeMap<u16, Vec<u8>>,
+    /// No record can be longer than the file or the largest uncompressed chunk.
+    record_limit: usize,
 }
 
 impl Scan {
-    /// From the summary section (the normal case): no message is decompressed.
-    fn from_summary(bytes: &[u8], summary: &mcap::Summary) -> mcap::McapResult<Self> {
-        let counts = summary
-            .stats
-            .as_ref()
-            .map(|s| s.channel_message_counts.clone())
-            .unwrap_or_default();
+    /// One pass over the top-level records (metadata, chunk-size sanity; nothing is
+    /// decompressed), then channels from the summary section, or from a pass over every message
+    /// when the file has no summary or no statistics. A `truncated` file is scanned up to its
+    /// cut.
+    fn of(bytes: &[u8], truncated: bool) -> mcap::McapResult<Self> {
         let mut scan = Scan {
             channels: Vec::new(),
             metadata: Vec::new(),
             schemas: BTreeMap::new(),
+            record_limit: bytes.len(),
         };
-        for channel in summary.channels.values() {
-            scan.add_channel(channel, counts.get(&channel.id).copied().unwrap_or(0));
-        }
-        for index in &summary.metadata_indexes {
-            let record = mcap::read::metadata(bytes, index)?;
-            scan.metadata.push(MetadataRecord {
-                name: record.name,
-                entries: record.metadata,
-            });
-        }
-        if summary.stats.is_none() {
-            scan.count_messages(bytes)?;
-        }
-        scan.channels.sort_by(|a, b| a.topic.cmp(&b.topic));
-        Ok(scan)
-    }
-
-    /// For files without a summary section: one pass over every record.
-    fn linear(bytes: &[u8]) -> mcap::McapResult<Self> {
-        let mut scan = Scan {
-            channels: Vec::new(),
-            metadata: Vec::new(),
-            schemas: BTreeMap::new(),
-        };
-        for record in mcap::read::LinearReader::new(bytes)? {
-            if let mcap::records::Record::Metadata(m) = record? {
-                scan.metadata.push(MetadataRecord {
-                    name: m.name,
-                    entries: m.metadata,
-                });
+        let options = if truncated { mcap::read::Options::IgnoreEndMagic.into() } else { Default::default() };
+        for record in mcap::read::LinearReader::new_with_options(bytes, options)? {
+            let record = match record {
+                Ok(record) => record,
+                Err(_) if truncated => break,
+                Err(e) => return Err(e),
+            };
+            match record {
+                mcap::records::Record::Chunk { header, .. } => {
+                    let size = header.uncompressed_size;
+                    if size > MAX_CHUNK_BYTES {
+                        return Err(mcap::McapError::ChunkTooLarge(size));
+                    }
+                    // `size` ≤ 1 GiB fits in usize on every supported platform.
+                    scan.record_limit = scan.record_limit.max(size as usize);
+                }
+                mcap::records::Record::Metadata(m) => {
+                    scan.metadata.push(MetadataRecord { name: m.name, entries: m.metadata })
+                }
+                _ => {}
             }
         }
-        for message in message_stream(bytes)? {
-            let message = message?;
-            match scan.channels.iter_mut().find(|c| c.id == message.channel.id) {
-                Some(channel) => channel.message_count += 1,
-                None => scan.add_channel(&message.channel, 1),
+        let summary = if truncated { None } else { mcap::Summary::read(bytes)? };
+        match summary.as_ref().and_then(|s| s.stats.as_ref().map(|stats| (s, stats))) {
+            Some((summary, stats)) => {
+                for channel in summary.channels.values() {
+                    let count = stats.channel_message_counts.get(&channel.id).copied();
+                    scan.add_channel(channel, count.unwrap_or(0));
+                }
+            }
+            None => {
+                for message in message_stream(bytes, scan.record_limit, truncated) {
+                    let message = message?;
+                    match scan.channels.iter_mut().find(|c| c.id == message.channel.id) {
+                        Some(channel) => channel.message_count += 1,
+                        None => scan.add_channel(&message.channel, 1),
+                    }
+                }
             }
         }
         scan.channels.sort_by(|a, b| a.topic.cmp(&b.topic));
@@ -385,16 +402,5 @@ impl Scan {
             schema_encoding: channel.schema.as_ref().map(|s| s.encoding.clone()),
             message_count,
         });
-    }
-
-    fn count_messages(&mut self, bytes: &[u8]) -> mcap::McapResult<()> {
-        let mut counts: BTreeMap<u16, u64> = BTreeMap::new();
-        for message in message_stream(bytes)? {
-            *counts.entry(message?.channel.id).or_default() += 1;
-        }
-        for channel in &mut self.channels {
-            channel.message_count = counts.get(&channel.id).copied().unwrap_or(0);
-        }
-        Ok(())
     }
 }

@@ -8,9 +8,7 @@
 //! primitive's local z (Foxglove's cylinder convention). Foxglove has no capsule primitive; a
 //! capsule is drawn exactly as the union of a cylinder and two spheres at its segment ends.
 
-use foxglove::messages::{
-    Color as FoxColor, CubePrimitive, CylinderPrimitive, SceneEntity, SpherePrimitive,
-};
+use foxglove::messages::{Color as FoxColor, CubePrimitive, CylinderPrimitive, SceneEntity, SpherePrimitive};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
 use crate::convert::{pose_to_foxglove, vector_to_foxglove};
@@ -103,10 +101,7 @@ impl Shape {
             Shape::Box { size } => vec![("size.x", size.x), ("size.y", size.y), ("size.z", size.z)],
             Shape::Sphere { radius } => vec![("radius", radius)],
             Shape::Cylinder { radius, height } => vec![("radius", radius), ("height", height)],
-            Shape::Capsule {
-                radius,
-                half_height,
-            } => vec![("radius", radius), ("half_height", half_height)],
+            Shape::Capsule { radius, half_height } => vec![("radius", radius), ("half_height", half_height)],
         };
         for (name, value) in lengths {
             if !value.is_finite() || value < 0.0 {
@@ -152,10 +147,7 @@ impl Primitive {
         };
         let centre = nalgebra::center(&a, &b);
         Primitive {
-            shape: Shape::Capsule {
-                radius,
-                half_height: 0.5 * length,
-            },
+            shape: Shape::Capsule { radius, half_height: 0.5 * length },
             pose: Isometry3::from_parts(Translation3::from(centre.coords), rotation),
             color,
         }
@@ -179,12 +171,7 @@ pub struct Entity {
 impl Entity {
     /// An empty, frame-locked entity.
     pub fn new(id: impl Into<String>, frame_id: impl Into<String>) -> Self {
-        Entity {
-            id: id.into(),
-            frame_id: frame_id.into(),
-            frame_locked: true,
-            primitives: Vec::new(),
-        }
+        Entity { id: id.into(), frame_id: frame_id.into(), frame_locked: true, primitives: Vec::new() }
     }
 
     /// This entity with one more primitive.
@@ -224,13 +211,8 @@ impl Entity {
                 Shape::Cylinder { radius, height } => {
                     entity.cylinders.push(cylinder(pose, radius, height, color));
                 }
-                Shape::Capsule {
-                    radius,
-                    half_height,
-                } => {
-                    entity
-                        .cylinders
-                        .push(cylinder(pose, radius, 2.0 * half_height, color));
+                Shape::Capsule { radius, half_height } => {
+                    entity.cylinders.push(cylinder(pose, radius, 2.0 * half_height, color));
                     for end in [-half_height, half_height] {
                         let cap = pose * Translation3::new(0.0, 0.0, end);
                         entity.spheres.push(sphere(&cap, radius, color));
@@ -251,12 +233,7 @@ fn sphere(pose: &Isometry3<f32>, radius: f32, color: Option<FoxColor>) -> Sphere
     }
 }
 
-fn cylinder(
-    pose: &Isometry3<f32>,
-    radius: f32,
-    height: f32,
-    color: Option<FoxColor>,
-) -> CylinderPrimitive {
+fn cylinder(pose: &Isometry3<f32>, radius: f32, height: f32, color: Option<FoxColor>) -> CylinderPrimitive {
     let diameter = 2.0 * radius;
     CylinderPrimitive {
         pose: Some(pose_to_foxglove(pose)),
@@ -291,12 +268,7 @@ mod tests {
         let mut ends: Vec<Vector3<f32>> = fox
             .spheres
             .iter()
-            .map(|s| {
-                pose_from_foxglove(&s.pose.expect("pose"))
-                    .expect("valid pose")
-                    .translation
-                    .vector
-            })
+            .map(|s| pose_from_foxglove(&s.pose.expect("pose")).expect("valid pose").translation.vector)
             .collect();
         ends.sort_by(|p, q| p.y.total_cmp(&q.y));
         assert!((ends[0] - a.coords).norm() < 1e-6, "{ends:?}");
@@ -314,13 +286,7 @@ mod tests {
         );
         let axis = prim.pose.rotation * Vector3::z();
         assert!((axis - Vector3::new(0.0, 0.0, -1.0)).norm() < 1e-6, "{axis:?}");
-        assert_eq!(
-            prim.shape,
-            Shape::Capsule {
-                radius: 0.1,
-                half_height: 0.5
-            }
-        );
+        assert_eq!(prim.shape, Shape::Capsule { radius: 0.1, half_height: 0.5 });
     }
 
     #[test]
@@ -333,9 +299,7 @@ mod tests {
         let err = negative.to_foxglove(Time::ZERO).expect_err("negative radius");
         assert!(err.to_string().contains("radius"), "{err}");
         let bright = Entity::new("chair", "world").with(Primitive::new(
-            Shape::Box {
-                size: Vector3::repeat(0.5),
-            },
+            Shape::Box { size: Vector3::repeat(0.5) },
             Isometry3::identity(),
             Color::rgb(2.0, 0.0, 0.0),
         ));

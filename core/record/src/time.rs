@@ -11,9 +11,7 @@ use crate::error::{Result, invalid};
 const NANOS_PER_SEC: u64 = 1_000_000_000;
 
 /// A point in run-relative time, in nanoseconds since the start of the run.
-#[derive(
-    Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize,
-)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 pub struct Time(u64);
 
 impl Time {
@@ -70,19 +68,14 @@ pub struct StepClock {
 
 impl StepClock {
     /// The 50 Hz policy loop (20 ms per step) of the paper and the release.
-    pub const POLICY_50HZ: StepClock = StepClock {
-        period_ns: 20_000_000,
-    };
+    pub const POLICY_50HZ: StepClock = StepClock { period_ns: 20_000_000 };
     /// The 200 Hz physics sub-step (5 ms, four per policy step).
     pub const PHYSICS_200HZ: StepClock = StepClock { period_ns: 5_000_000 };
 
     /// A clock with the given period in nanoseconds; fails for a zero period.
     pub fn from_period_nanos(period_ns: u64) -> Result<Self> {
         if period_ns == 0 {
-            return Err(invalid(
-                "step clock period",
-                "got 0 ns; expected a positive period",
-            ));
+            return Err(invalid("step clock period", "got 0 ns; expected a positive period"));
         }
         Ok(StepClock { period_ns })
     }
@@ -149,10 +142,7 @@ mod tests {
         assert!(StepClock::from_period_nanos(0).is_err());
         assert!(Time::from_secs_f64(-1e-3).is_err());
         assert!(Time::from_secs_f64(f64::INFINITY).is_err());
-        assert_eq!(
-            Time::from_secs_f64(1.25).map(Time::nanos).ok(),
-            Some(1_250_000_000)
-        );
+        assert_eq!(Time::from_secs_f64(1.25).map(Time::nanos).ok(), Some(1_250_000_000));
     }
 
     #[test]

@@ -37,10 +37,7 @@ pub struct RecorderOptions {
 
 impl Default for RecorderOptions {
     fn default() -> Self {
-        RecorderOptions {
-            compress: true,
-            chunk_size_bytes: 1 << 20,
-        }
+        RecorderOptions { compress: true, chunk_size_bytes: 1 << 20 }
     }
 }
 
@@ -84,12 +81,7 @@ impl Recorder {
         let destination = path.as_ref().to_path_buf();
         let file_name = destination
             .file_name()
-            .ok_or_else(|| {
-                invalid(
-                    "recording path",
-                    format!("`{}` names no file", destination.display()),
-                )
-            })?
+            .ok_or_else(|| invalid("recording path", format!("`{}` names no file", destination.display())))?
             .to_string_lossy()
             .into_owned();
         let parent = match destination.parent() {
@@ -105,11 +97,7 @@ impl Recorder {
                 path: parent.clone(),
                 source,
             })?;
-        let library = format!(
-            "physhsi-record/{} {}",
-            env!("CARGO_PKG_VERSION"),
-            mcap::LIBRARY_IDENTIFIER
-        );
+        let library = format!("physhsi-record/{} {}", env!("CARGO_PKG_VERSION"), mcap::LIBRARY_IDENTIFIER);
         let writer = mcap::WriteOptions::new()
             .compression(options.compress.then_some(mcap::Compression::Zstd))
             .chunk_size(Some(options.chunk_size_bytes))
@@ -118,10 +106,7 @@ impl Recorder {
             .compression_threads(0)
             .library(library)
             .create(BufWriter::new(temp))
-            .map_err(|source| RecordError::Write {
-                path: destination.clone(),
-                source,
-            })?;
+            .map_err(|source| RecordError::Write { path: destination.clone(), source })?;
         Ok(Recorder {
             writer,
             destination,
@@ -151,13 +136,11 @@ impl Recorder {
         })?;
         let channel = self.channel(topic, &schema, &M::get_message_encoding())?;
         self.scratch.clear();
-        message
-            .encode(&mut self.scratch)
-            .map_err(|e| RecordError::Encode {
-                topic: topic.to_owned(),
-                schema: schema.name.clone(),
-                reason: e.to_string(),
-            })?;
+        message.encode(&mut self.scratch).map_err(|e| RecordError::Encode {
+            topic: topic.to_owned(),
+            schema: schema.name.clone(),
+            reason: e.to_string(),
+        })?;
         self.write_scratch(channel, time)
     }
 
@@ -169,11 +152,7 @@ impl Recorder {
         schema: &JsonSchema,
         value: &T,
     ) -> Result<()> {
-        let fox_schema = Schema::new(
-            schema.name(),
-            "jsonschema",
-            schema.text().as_bytes().to_vec(),
-        );
+        let fox_schema = Schema::new(schema.name(), "jsonschema", schema.text().as_bytes().to_vec());
         let channel = self.channel(topic, &fox_schema, "json")?;
         self.scratch.clear();
         serde_json::to_writer(&mut self.scratch, value).map_err(|e| RecordError::Encode {
@@ -185,12 +164,7 @@ impl Recorder {
     }
 
     /// Writes a set of frame transforms as one `foxglove.FrameTransforms` message.
-    pub fn frame_transforms(
-        &mut self,
-        topic: &str,
-        time: Time,
-        transforms: &[Transform],
-    ) -> Result<()> {
+    pub fn frame_transforms(&mut self, topic: &str, time: Time, transforms: &[Transform]) -> Result<()> {
         let message = foxglove::messages::FrameTransforms {
             transforms: transforms.iter().map(|t| t.to_foxglove(time)).collect(),
         };
@@ -215,10 +189,7 @@ impl Recorder {
                     id: (*id).to_owned(),
                 })
                 .collect(),
-            entities: entities
-                .iter()
-                .map(|e| e.to_foxglove(time))
-                .collect::<Result<_>>()?,
+            entities: entities.iter().map(|e| e.to_foxglove(time)).collect::<Result<_>>()?,
         };
         self.log(topic, time, &update)?;
         let ids = self.scene_ids.entry(topic.to_owned()).or_default();
@@ -236,12 +207,7 @@ impl Recorder {
         let hidden: Vec<String> = self
             .scene_ids
             .get(topic)
-            .map(|ids| {
-                ids.iter()
-                    .filter(|id| !visible.contains(id.as_str()))
-                    .cloned()
-                    .collect()
-            })
+            .map(|ids| ids.iter().filter(|id| !visible.contains(id.as_str())).cloned().collect())
             .unwrap_or_default();
         let hidden_refs: Vec<&str> = hidden.iter().map(String::as_str).collect();
         self.scene_update(topic, time, entities, &hidden_refs)
@@ -258,12 +224,7 @@ impl Recorder {
         height: u32,
         pixels: &[u8],
     ) -> Result<()> {
-        check_mono8_len(
-            width,
-            height,
-            pixels.len(),
-            &format!("mono8 image for topic `{topic}`"),
-        )?;
+        check_mono8_len(width, height, pixels.len(), &format!("mono8 image for topic `{topic}`"))?;
         let message = foxglove::messages::RawImage {
             timestamp: Some(time.to_foxglove()),
             frame_id: frame_id.to_owned(),
@@ -309,13 +270,7 @@ impl Recorder {
     }
 
     /// Writes one pose in `frame_id` (`foxglove.PoseInFrame`).
-    pub fn pose(
-        &mut self,
-        topic: &str,
-        time: Time,
-        frame_id: &str,
-        pose: &Isometry3<f32>,
-    ) -> Result<()> {
+    pub fn pose(&mut self, topic: &str, time: Time, frame_id: &str, pose: &Isometry3<f32>) -> Result<()> {
         let message = PoseInFrame {
             timestamp: Some(time.to_foxglove()),
             frame_id: frame_id.to_owned(),
@@ -325,13 +280,7 @@ impl Recorder {
     }
 
     /// Writes several poses in `frame_id` (`foxglove.PosesInFrame`), e.g. a trajectory.
-    pub fn poses(
-        &mut self,
-        topic: &str,
-        time: Time,
-        frame_id: &str,
-        poses: &[Isometry3<f32>],
-    ) -> Result<()> {
+    pub fn poses(&mut self, topic: &str, time: Time, frame_id: &str, poses: &[Isometry3<f32>]) -> Result<()> {
         let message = PosesInFrame {
             timestamp: Some(time.to_foxglove()),
             frame_id: frame_id.to_owned(),
@@ -347,23 +296,15 @@ impl Recorder {
 
     /// Writes a named MCAP metadata record of string key/value pairs.
     pub fn metadata(&mut self, name: &str, entries: &BTreeMap<String, String>) -> Result<()> {
-        let record = mcap::records::Metadata {
-            name: name.to_owned(),
-            metadata: entries.clone(),
-        };
+        let record = mcap::records::Metadata { name: name.to_owned(), metadata: entries.clone() };
         self.writer
             .write_metadata(&record)
-            .map_err(|source| RecordError::Write {
-                path: self.destination.clone(),
-                source,
-            })
+            .map_err(|source| RecordError::Write { path: self.destination.clone(), source })
     }
 
     /// Writes the `provenance` metadata record.
     pub fn provenance(&mut self, provenance: &Provenance) -> Result<()> {
-        let entries = provenance
-            .to_entries()
-            .map_err(|e| invalid("provenance", e.0))?;
+        let entries = provenance.to_entries().map_err(|e| invalid("provenance", e.0))?;
         self.metadata(PROVENANCE_RECORD, &entries)
     }
 
@@ -371,31 +312,19 @@ impl Recorder {
     /// destination, replacing any file there.
     pub fn finish(mut self) -> Result<FinishedRecording> {
         let destination = self.destination.clone();
-        let write_error = |source| RecordError::Write {
-            path: destination.clone(),
-            source,
-        };
+        let write_error = |source| RecordError::Write { path: destination.clone(), source };
         self.writer.finish().map_err(write_error)?;
-        let io_error = |action, source| RecordError::Io {
-            action,
-            path: destination.clone(),
-            source,
-        };
+        let io_error = |action, source| RecordError::Io { action, path: destination.clone(), source };
         let temp = self
             .writer
             .into_inner()
             .into_inner()
             .map_err(|e| io_error("flushing recording", e.into_error()))?;
-        temp.as_file()
-            .sync_all()
-            .map_err(|e| io_error("syncing recording", e))?;
+        temp.as_file().sync_all().map_err(|e| io_error("syncing recording", e))?;
         let file = temp
             .persist(&destination)
             .map_err(|e| io_error("renaming the finished recording onto", e.error))?;
-        let size_bytes = file
-            .metadata()
-            .map_err(|e| io_error("reading the size of", e))?
-            .len();
+        let size_bytes = file.metadata().map_err(|e| io_error("reading the size of", e))?.len();
         Ok(FinishedRecording {
             path: destination,
             message_count: self.message_count,
@@ -419,25 +348,14 @@ impl Recorder {
         if topic.is_empty() {
             return Err(invalid("topic", "got an empty topic name"));
         }
-        let write_error = |source| RecordError::Write {
-            path: self.destination.clone(),
-            source,
-        };
-        let schema_id = self
-            .writer
-            .add_schema(&schema.name, &schema.encoding, &schema.data)
-            .map_err(write_error)?;
+        let write_error = |source| RecordError::Write { path: self.destination.clone(), source };
+        let schema_id =
+            self.writer.add_schema(&schema.name, &schema.encoding, &schema.data).map_err(write_error)?;
         let id = self
             .writer
             .add_channel(schema_id, topic, message_encoding, &BTreeMap::new())
             .map_err(write_error)?;
-        self.channels.insert(
-            topic.to_owned(),
-            ChannelEntry {
-                id,
-                schema_name: schema.name.clone(),
-            },
-        );
+        self.channels.insert(topic.to_owned(), ChannelEntry { id, schema_name: schema.name.clone() });
         Ok(id)
     }
 
@@ -450,10 +368,7 @@ impl Recorder {
         };
         self.writer
             .write_to_known_channel(&header, &self.scratch)
-            .map_err(|source| RecordError::Write {
-                path: self.destination.clone(),
-                source,
-            })?;
+            .map_err(|source| RecordError::Write { path: self.destination.clone(), source })?;
         self.sequence = self.sequence.wrapping_add(1);
         self.message_count += 1;
         Ok(())

@@ -61,12 +61,8 @@ fn non_mcap_and_empty_files_are_named_as_such() {
 fn truncated_files_are_reported_as_truncated() {
     let bytes = valid_recording();
     for keep in [8, 9, 100, bytes.len() / 2, bytes.len() - 1] {
-        let err = RecordingReader::from_bytes("cut.mcap", bytes[..keep].to_vec())
-            .expect_err("truncated");
-        assert!(
-            matches!(err, RecordError::Truncated { .. }),
-            "keeping {keep} bytes: {err:?}"
-        );
+        let err = RecordingReader::from_bytes("cut.mcap", bytes[..keep].to_vec()).expect_err("truncated");
+        assert!(matches!(err, RecordError::Truncated { .. }), "keeping {keep} bytes: {err:?}");
         assert!(err.to_string().contains("truncated"), "{err}");
     }
 }
@@ -84,23 +80,23 @@ fn damaged_chunk_is_reported_as_corrupt() {
 }
 
 #[test]
-fn single_byte_damage_anywhere_never_panics() {
+fn single_byte_damage_never_panics_and_is_caught_in_the_data_section() {
     let bytes = valid_recording();
-    let mut failures = 0;
-    // Every 7th byte keeps the test fast while covering header, chunks, summary and footer.
-    for position in (0..bytes.len()).step_by(7) {
+    let footer = mcap::read::footer(&bytes).expect("valid footer");
+    // The data section (header, chunks, message indexes) is CRC-protected up to the data end
+    // record (opcode, length, CRC: 13 bytes) that precedes the summary.
+    let data_end = usize::try_from(footer.summary_start).expect("small file") - 13;
+    let mut missed = Vec::new();
+    // Every 5th byte keeps the test fast while covering header, chunks, summary and footer.
+    for position in (0..bytes.len()).step_by(5) {
         let mut damaged = bytes.clone();
         damaged[position] ^= 0xFF;
-        if open_and_drain(damaged).is_err() {
-            failures += 1;
+        let rejected = open_and_drain(damaged).is_err();
+        if position < data_end && !rejected {
+            missed.push(position);
         }
     }
-    // Most positions fall in compressed, CRC-protected chunk data and must be detected.
-    let positions = bytes.len().div_ceil(7);
-    assert!(
-        failures * 2 > positions,
-        "only {failures} of {positions} damaged files were rejected"
-    );
+    assert!(missed.is_empty(), "damage at data-section offsets {missed:?} (of {data_end}) went unnoticed");
 }
 
 #[test]
@@ -109,24 +105,15 @@ fn wrong_topic_or_schema_is_a_clear_error() {
     let err = reader.messages::<RawImage>(topics::TF).err().expect("wrong type");
     assert!(matches!(err, RecordError::SchemaMismatch { .. }), "{err:?}");
     let text = err.to_string();
-    assert!(
-        text.contains("foxglove.RawImage") && text.contains("foxglove.FrameTransforms"),
-        "{text}"
-    );
+    assert!(text.contains("foxglove.RawImage") && text.contains("foxglove.FrameTransforms"), "{text}");
     let err = reader
         .json_messages::<serde_json::Value>(topics::TF, None)
         .err()
         .expect("protobuf topic read as JSON");
     assert!(err.to_string().contains("json messages"), "{err}");
-    let err = reader
-        .messages::<FrameTransforms>(topics::AUDIT)
-        .err()
-        .expect("JSON topic read as protobuf");
+    let err = reader.messages::<FrameTransforms>(topics::AUDIT).err().expect("JSON topic read as protobuf");
     assert!(matches!(err, RecordError::SchemaMismatch { .. }), "{err:?}");
-    let err = reader
-        .messages::<FrameTransforms>("/nope")
-        .err()
-        .expect("unknown topic");
+    let err = reader.messages::<FrameTransforms>("/nope").err().expect("unknown topic");
     let text = err.to_string();
     assert!(text.contains("/nope") && text.contains("/tf") && text.contains("/audit/step"), "{text}");
 }
@@ -139,62 +126,45 @@ fn json_that_does_not_fit_the_type_names_the_message() {
         missing_field: f64,
     }
     let reader = RecordingReader::from_bytes("valid.mcap", valid_recording()).expect("valid");
-    let first = reader
-        .json_messages::<Wrong>(topics::AUDIT, None)
-        .expect("JSON topic")
-        .next()
-        .expect("one message");
+    let first =
+        reader.json_messages::<Wrong>(topics::AUDIT, None).expect("JSON topic").next().expect("one message");
     let err = first.expect_err("wrong shape");
     assert!(matches!(err, RecordError::Decode { .. }), "{err:?}");
     assert!(err.to_string().contains("missing_field"), "{err}");
 }
 
 #[test]
-fn files_without_summary_are_read_by_scanning() {
+fn truncated_robot_log_is_salvaged_up_to_the_cut() {
     let dir = tempfile::tempdir().expect("temp dir");
-    let path = dir.path().join("nosummary.mcap");
-    let file = std::io::BufWriter::new(std::fs::File::create(&path).expect("create"));
-    let mut writer = mcap::WriteOptions::new()
-        .emit_summary_records(false)
-        .emit_statistics(false)
-        .emit_summary_offsets(false)
-        .emit_chunk_indexes(false)
-        .emit_metadata_indexes(false)
-        .emit_message_indexes(false)
-        .create(file)
-        .expect("writer");
-    let schema = writer.add_schema("test.Value", "jsonschema", b"{}").expect("schema");
-    let channel = writer
-        .add_channel(schema, "/values", "json", &Default::default())
-        .expect("channel");
-    for k in 0..4_u32 {
-        let header = mcap::records::MessageHeader {
-            channel_id: channel,
-            sequence: k,
-            log_time: u64::from(k),
-            publish_time: u64::from(k),
-        };
-        writer
-            .write_to_known_channel(&header, format!("{{\"k\":{k}}}").as_bytes())
-            .expect("message");
+    let path = dir.path().join("robot.mcap");
+    // Small chunks, as a robot logger flushing often would write.
+    let options = physhsi_record::RecorderOptions { compress: true, chunk_size_bytes: 2048 };
+    let mut rec = physhsi_record::Recorder::create_with(&path, options).expect("create");
+    for step in 0..300_u64 {
+        let pose = nalgebra::Isometry3::translation(step as f32, 0.0, 0.0);
+        rec.frame_transforms(topics::TF, Time::from_nanos(step), &[Transform::new("odom", "pelvis", &pose)])
+            .expect("tf");
     }
-    writer
-        .write_metadata(&mcap::records::Metadata {
-            name: "run".into(),
-            metadata: [("seed".to_string(), "3".to_string())].into(),
-        })
-        .expect("metadata");
-    writer.finish().expect("finish");
-    drop(writer);
+    rec.finish().expect("finish");
+    let bytes = std::fs::read(&path).expect("read");
+    let cut = dir.path().join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() * 6 / 10]).expect("write cut file");
 
-    let reader = RecordingReader::open(&path).expect("open");
-    let channel = reader.channel("/values").expect("channel found by scanning");
-    assert_eq!(channel.message_count, 4);
-    assert_eq!(reader.metadata()[0].entries["seed"], "3");
-    let ks: Vec<u64> = reader
-        .json_messages::<serde_json::Value>("/values", Some("test.Value"))
-        .expect("topic")
-        .map(|m| m.expect("decodes").message["k"].as_u64().expect("k"))
+    let whole = RecordingReader::open_truncated(&path).expect("complete file");
+    assert!(!whole.is_truncated());
+    let reader = RecordingReader::open_truncated(&cut).expect("salvaged");
+    assert!(reader.is_truncated());
+    let xs: Vec<f64> = reader
+        .messages::<FrameTransforms>(topics::TF)
+        .expect("tf topic")
+        .map(|m| m.expect("salvaged messages decode").message.transforms[0].translation.expect("t").x)
         .collect();
-    assert_eq!(ks, [0, 1, 2, 3]);
+    // A prefix of the log survives, in order, with the values that were written.
+    assert!(xs.len() > 100 && xs.len() < 300, "{} messages salvaged", xs.len());
+    for (step, x) in xs.iter().enumerate() {
+        assert_eq!(*x, step as f64);
+    }
+    assert_eq!(reader.channel(topics::TF).expect("tf").message_count, xs.len() as u64);
+    // The strict reader still refuses it.
+    assert!(matches!(RecordingReader::open(&cut), Err(RecordError::Truncated { .. })));
 }

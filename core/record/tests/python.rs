@@ -6,8 +6,8 @@
 
 use nalgebra::{Isometry3, Vector3};
 use physhsi_record::{
-    Color, Entity, ImageFormat, JsonSchema, OdometrySample, PinholeIntrinsics, Primitive,
-    Provenance, Recorder, Shape, StepClock, Transform, topics,
+    Color, Entity, ImageFormat, JsonSchema, OdometrySample, PinholeIntrinsics, Primitive, Provenance,
+    Recorder, Shape, StepClock, Transform, topics,
 };
 
 #[test]
@@ -26,29 +26,17 @@ fn python_mcap_decodes_the_recording() {
     })
     .expect("provenance");
     let box_entity = Entity::new("box", "world").with(Primitive::new(
-        Shape::Box {
-            size: Vector3::new(0.3, 0.2, 0.25),
-        },
+        Shape::Box { size: Vector3::new(0.3, 0.2, 0.25) },
         Isometry3::translation(1.0, 0.0, 0.125),
         Color::CARDBOARD,
     ));
-    let intrinsics = PinholeIntrinsics {
-        width: 4,
-        height: 2,
-        fx: 2.0,
-        fy: 2.0,
-        cx: 2.0,
-        cy: 1.0,
-    };
+    let intrinsics = PinholeIntrinsics { width: 4, height: 2, fx: 2.0, fy: 2.0, cx: 2.0, cy: 1.0 };
     for step in 0..10_u64 {
         let t = clock.at(step);
         let pelvis = Isometry3::translation(0.01 * step as f32, 0.0, 0.78);
-        rec.frame_transforms(topics::TF, t, &[Transform::new("world", "pelvis", &pelvis)])
-            .expect("tf");
-        rec.scene_snapshot(topics::SCENE, t, std::slice::from_ref(&box_entity))
-            .expect("scene");
-        rec.mono8_image(topics::CAMERA_IMAGE, t, "cam", 4, 2, &[0, 1, 2, 3, 4, 5, 6, 7])
-            .expect("image");
+        rec.frame_transforms(topics::TF, t, &[Transform::new("world", "pelvis", &pelvis)]).expect("tf");
+        rec.scene_snapshot(topics::SCENE, t, std::slice::from_ref(&box_entity)).expect("scene");
+        rec.mono8_image(topics::CAMERA_IMAGE, t, "cam", 4, 2, &[0, 1, 2, 3, 4, 5, 6, 7]).expect("image");
         rec.compressed_image(
             topics::CAMERA_IMAGE_COMPRESSED,
             t,
@@ -57,8 +45,7 @@ fn python_mcap_decodes_the_recording() {
             &[0xFF, 0xD8, 0xFF, 0xD9],
         )
         .expect("jpeg");
-        rec.camera_calibration(topics::CAMERA_CALIBRATION, t, "cam", &intrinsics)
-            .expect("calibration");
+        rec.camera_calibration(topics::CAMERA_CALIBRATION, t, "cam", &intrinsics).expect("calibration");
         rec.pose(topics::OBJECT_ESTIMATE, t, "pelvis", &pelvis).expect("pose");
         rec.poses("/trajectory", t, "world", &[pelvis, pelvis]).expect("poses");
         rec.odometry(
@@ -73,30 +60,17 @@ fn python_mcap_decodes_the_recording() {
             },
         )
         .expect("odometry");
-        rec.log_json(topics::AUDIT, t, &schema, &serde_json::json!({"step": step}))
-            .expect("json");
+        rec.log_json(topics::AUDIT, t, &schema, &serde_json::json!({"step": step})).expect("json");
     }
     rec.finish().expect("finish");
 
     let python = std::env::var("PHYSHSI_MCAP_PYTHON").unwrap_or_else(|_| "python3".into());
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/python_check.py");
-    let output = std::process::Command::new(&python)
-        .arg(script)
-        .arg(&path)
-        .output()
-        .expect("python runs");
-    assert!(
-        output.status.success(),
-        "python failed: {}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    let summary: serde_json::Value =
-        serde_json::from_slice(&output.stdout).expect("python prints JSON");
+    let output = std::process::Command::new(&python).arg(script).arg(&path).output().expect("python runs");
+    assert!(output.status.success(), "python failed: {}", String::from_utf8_lossy(&output.stderr));
+    let summary: serde_json::Value = serde_json::from_slice(&output.stdout).expect("python prints JSON");
     println!("{summary:#}");
-    assert!(
-        summary["library"].as_str().expect("library").starts_with("physhsi-record/"),
-        "{summary}"
-    );
+    assert!(summary["library"].as_str().expect("library").starts_with("physhsi-record/"), "{summary}");
     assert_eq!(summary["metadata"]["provenance"]["seed"], "99");
     let expected = [
         (topics::TF, "foxglove.FrameTransforms"),

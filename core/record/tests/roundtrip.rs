@@ -4,28 +4,21 @@ use std::collections::BTreeMap;
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use physhsi_record::messages::{
-    CameraCalibration, CompressedImage, FrameTransforms, Odometry, PoseInFrame, PosesInFrame,
-    RawImage, SceneUpdate, scene_entity_deletion,
+    CameraCalibration, CompressedImage, FrameTransforms, Odometry, PoseInFrame, PosesInFrame, RawImage,
+    SceneUpdate, scene_entity_deletion,
 };
 use physhsi_record::{
-    Color, Entity, ImageFormat, JsonSchema, Mono8Image, OdometrySample, PinholeIntrinsics,
-    Primitive, Provenance, Recorder, RecordingReader, Shape, StepClock, Time, Transform, convert,
-    topics,
+    Color, Entity, ImageFormat, JsonSchema, Mono8Image, OdometrySample, PinholeIntrinsics, Primitive,
+    Provenance, Recorder, RecordingReader, Shape, StepClock, Time, Transform, convert, topics,
 };
 use serde::{Deserialize, Serialize};
 
 fn pose(x: f32, y: f32, z: f32, yaw: f32) -> Isometry3<f32> {
-    Isometry3::from_parts(
-        Translation3::new(x, y, z),
-        UnitQuaternion::from_euler_angles(0.1, -0.2, yaw),
-    )
+    Isometry3::from_parts(Translation3::new(x, y, z), UnitQuaternion::from_euler_angles(0.1, -0.2, yaw))
 }
 
 fn assert_pose_eq(a: &Isometry3<f32>, b: &Isometry3<f32>) {
-    assert!(
-        (a.translation.vector - b.translation.vector).norm() < 1e-6,
-        "{a:?} vs {b:?}"
-    );
+    assert!((a.translation.vector - b.translation.vector).norm() < 1e-6, "{a:?} vs {b:?}");
     assert!(a.rotation.angle_to(&b.rotation) < 1e-5, "{a:?} vs {b:?}");
 }
 
@@ -46,8 +39,7 @@ fn frame_transforms_round_trip_at_50_hz() {
             Transform::new("world", "pelvis", &pose(0.1 * s, 0.0, 0.78, 0.3 * s)),
             Transform::new("pelvis", "torso_link", &pose(0.0, 0.0, 0.05 * s, -0.1)),
         ];
-        rec.frame_transforms(topics::TF, clock.at(step), &transforms)
-            .expect("write tf");
+        rec.frame_transforms(topics::TF, clock.at(step), &transforms).expect("write tf");
     }
     let finished = rec.finish().expect("finish");
     assert_eq!(finished.message_count, 5);
@@ -84,9 +76,7 @@ fn scene_entities_update_in_place_and_hidden_ones_are_deleted() {
     let (_dir, path) = temp_path("scene.mcap");
     let chair = |height: f32| {
         let mut e = Entity::new("chair", "world").with(Primitive::new(
-            Shape::Box {
-                size: Vector3::new(0.5, 0.4, height),
-            },
+            Shape::Box { size: Vector3::new(0.5, 0.4, height) },
             pose(1.0, 2.0, 0.5 * height, 0.7),
             Color::BROWN,
         ));
@@ -100,10 +90,7 @@ fn scene_entities_update_in_place_and_hidden_ones_are_deleted() {
     ));
     let shin = Entity::new("left_shin", "left_knee_link")
         .with(Primitive::new(
-            Shape::Cylinder {
-                radius: 0.04,
-                height: 0.3,
-            },
+            Shape::Cylinder { radius: 0.04, height: 0.3 },
             Isometry3::identity(),
             Color::GREY,
         ))
@@ -115,13 +102,10 @@ fn scene_entities_update_in_place_and_hidden_ones_are_deleted() {
         ));
 
     let mut rec = Recorder::create(&path).expect("create");
-    rec.scene_snapshot(topics::SCENE, Time::ZERO, &[chair(0.45), ball.clone()])
-        .expect("first");
+    rec.scene_snapshot(topics::SCENE, Time::ZERO, &[chair(0.45), ball.clone()]).expect("first");
     // The chair moves (same id, new size); the ball is hidden.
-    rec.scene_snapshot(topics::SCENE, Time::from_nanos(20_000_000), &[chair(0.3)])
-        .expect("second");
-    rec.scene_update(topics::ROBOT_COLLISION, Time::ZERO, &[shin], &[])
-        .expect("robot");
+    rec.scene_snapshot(topics::SCENE, Time::from_nanos(20_000_000), &[chair(0.3)]).expect("second");
+    rec.scene_update(topics::ROBOT_COLLISION, Time::ZERO, &[shin], &[]).expect("robot");
     rec.scene_update(topics::ROBOT_COLLISION, Time::from_nanos(1), &[], &["left_shin"])
         .expect("explicit deletion");
     rec.finish().expect("finish");
@@ -140,7 +124,7 @@ fn scene_entities_update_in_place_and_hidden_ones_are_deleted() {
     assert!(!first_chair.frame_locked);
     let cube = first_chair.cubes[0];
     let size = cube.size.expect("size");
-    assert_eq!((size.x, size.y), (0.5, 0.4));
+    assert!((size.x - 0.5).abs() < 1e-6 && (size.y - 0.4).abs() < 1e-6, "{size:?}");
     assert!((size.z - 0.45).abs() < 1e-6);
     let cube_pose = convert::pose_from_foxglove(&cube.pose.expect("pose")).expect("valid");
     assert_pose_eq(&cube_pose, &pose(1.0, 2.0, 0.225, 0.7));
@@ -153,10 +137,7 @@ fn scene_entities_update_in_place_and_hidden_ones_are_deleted() {
     assert_eq!(updates[1].deletions.len(), 1);
     let deletion = &updates[1].deletions[0];
     assert_eq!(deletion.id, "ball");
-    assert_eq!(
-        deletion.r#type,
-        scene_entity_deletion::Type::MatchingId as i32
-    );
+    assert_eq!(deletion.r#type, scene_entity_deletion::Type::MatchingId as i32);
     assert_eq!(updates[1].entities.len(), 1);
     let new_height = updates[1].entities[0].cubes[0].size.expect("size").z;
     assert!((new_height - 0.3).abs() < 1e-6);
@@ -181,24 +162,16 @@ fn images_and_calibration_round_trip() {
     let pixels: Vec<u8> = (0..width * height).map(|i| (i * 7 % 256) as u8).collect();
     let png = [0x89, b'P', b'N', b'G', b'\r', b'\n', 0x1A, b'\n', 1, 2, 3];
     let jpeg = [0xFF, 0xD8, 0xFF, 0xE0, 9, 9];
-    let intrinsics = PinholeIntrinsics {
-        width: 640,
-        height: 480,
-        fx: 303.9,
-        fy: 303.9,
-        cx: 319.5,
-        cy: 239.5,
-    };
+    let intrinsics =
+        PinholeIntrinsics { width: 640, height: 480, fx: 303.9, fy: 303.9, cx: 319.5, cy: 239.5 };
     let t = Time::from_nanos(1_500_000_000);
     let mut rec = Recorder::create(&path).expect("create");
-    rec.mono8_image(topics::CAMERA_IMAGE, t, "d455_optical", width, height, &pixels)
-        .expect("mono8");
+    rec.mono8_image(topics::CAMERA_IMAGE, t, "d455_optical", width, height, &pixels).expect("mono8");
     rec.compressed_image(topics::CAMERA_IMAGE_COMPRESSED, t, "d455_optical", ImageFormat::Png, &png)
         .expect("png");
     rec.compressed_image(topics::CAMERA_IMAGE_COMPRESSED, t, "d455_optical", ImageFormat::Jpeg, &jpeg)
         .expect("jpeg");
-    rec.camera_calibration(topics::CAMERA_CALIBRATION, t, "d455_optical", &intrinsics)
-        .expect("calibration");
+    rec.camera_calibration(topics::CAMERA_CALIBRATION, t, "d455_optical", &intrinsics).expect("calibration");
     let err = rec
         .mono8_image(topics::CAMERA_IMAGE, t, "d455_optical", width, height, &pixels[1..])
         .expect_err("short image");
@@ -238,10 +211,7 @@ fn images_and_calibration_round_trip() {
         .map(|m| m.expect("decodes").message)
         .collect();
     assert_eq!(calibration[0].frame_id, "d455_optical");
-    assert_eq!(
-        PinholeIntrinsics::from_calibration(&calibration[0]).ok(),
-        Some(intrinsics)
-    );
+    assert_eq!(PinholeIntrinsics::from_calibration(&calibration[0]).ok(), Some(intrinsics));
 }
 
 #[test]
@@ -257,12 +227,9 @@ fn poses_and_odometry_round_trip() {
         angular_velocity: Vector3::new(0.0, 0.0, 0.3),
     };
     let mut rec = Recorder::create(&path).expect("create");
-    rec.pose(topics::OBJECT_ESTIMATE, Time::from_nanos(7), "pelvis", &estimate)
-        .expect("pose");
-    rec.poses("/trajectory", Time::from_nanos(8), "world", &trajectory)
-        .expect("poses");
-    rec.odometry(topics::ODOMETRY, Time::from_nanos(9), &sample)
-        .expect("odometry");
+    rec.pose(topics::OBJECT_ESTIMATE, Time::from_nanos(7), "pelvis", &estimate).expect("pose");
+    rec.poses("/trajectory", Time::from_nanos(8), "world", &trajectory).expect("poses");
+    rec.odometry(topics::ODOMETRY, Time::from_nanos(9), &sample).expect("odometry");
     rec.finish().expect("finish");
 
     let reader = RecordingReader::open(&path).expect("open");
@@ -273,8 +240,7 @@ fn poses_and_odometry_round_trip() {
         .expect("decodes");
     assert_eq!(single[0].log_time.nanos(), 7);
     assert_eq!(single[0].message.frame_id, "pelvis");
-    let decoded = convert::pose_from_foxglove(&single[0].message.pose.expect("pose"))
-        .expect("valid pose");
+    let decoded = convert::pose_from_foxglove(&single[0].message.pose.expect("pose")).expect("valid pose");
     assert_pose_eq(&decoded, &estimate);
 
     let many: Vec<PosesInFrame> = reader
@@ -333,12 +299,10 @@ fn json_logs_round_trip_with_derived_and_explicit_schemas() {
         .collect();
     let mut rec = Recorder::create(&path).expect("create");
     for (k, step) in steps.iter().enumerate() {
-        rec.log_json(topics::AUDIT, StepClock::POLICY_50HZ.at(k as u64), &schema, step)
-            .expect("audit");
+        rec.log_json(topics::AUDIT, StepClock::POLICY_50HZ.at(k as u64), &schema, step).expect("audit");
     }
     let stats = serde_json::json!({"iteration": 10, "mean_reward": 3.5});
-    rec.log_json(topics::STATS, Time::ZERO, &explicit, &stats)
-        .expect("stats");
+    rec.log_json(topics::STATS, Time::ZERO, &explicit, &stats).expect("stats");
     let err = rec
         .log_json(topics::AUDIT, Time::ZERO, &explicit, &stats)
         .expect_err("a second schema on the audit topic");

@@ -1,5 +1,6 @@
 //! `physhsi perception …`: the subcommands the `physhsi` binary mounts.
 
+use crate::replay::{self, ReplayArgs};
 use crate::study::{self, StudyConfig};
 use anyhow::Context;
 use std::path::PathBuf;
@@ -9,6 +10,8 @@ use std::path::PathBuf;
 pub enum PerceptionCommand {
     /// Reproduce the paper's localization study (§VI-B) in simulation: CSV, PNG, summary.
     Study(StudyArgs),
+    /// Run the estimator offline on a recorded MCAP log and write the estimates as MCAP.
+    Replay(ReplayArgs),
 }
 
 /// Options of `physhsi perception study`.
@@ -67,6 +70,7 @@ impl PerceptionCommand {
     pub fn run(self) -> anyhow::Result<()> {
         match self {
             Self::Study(args) => run_study(&args),
+            Self::Replay(args) => run_replay(&args),
         }
     }
 }
@@ -102,5 +106,21 @@ fn run_study(args: &StudyArgs) -> anyhow::Result<()> {
             args.out.display()
         );
     }
+    Ok(())
+}
+
+fn run_replay(args: &ReplayArgs) -> anyhow::Result<()> {
+    let out = args.out.clone().unwrap_or_else(|| replay::default_output(&args.log));
+    let estimates = replay::replay(args)?;
+    let fine = estimates
+        .iter()
+        .filter(|(_, e)| e.state == physhsi_perception::estimator::EstimateState::Fine)
+        .count();
+    println!(
+        "{}: {} estimates ({fine} fine) written to {}",
+        args.log.display(),
+        estimates.len(),
+        out.display()
+    );
     Ok(())
 }

@@ -7,6 +7,7 @@
 //! * [`rig`]: torso and camera geometry on the base, and the "can this frame contain the tag"
 //!   test;
 //! * [`study`]: the paper's localization study (§VI-B) in simulation;
+//! * [`replay`]: the estimator run offline on a recorded MCAP log;
 //! * [`bench`]: `physhsi bench perception` (kornia against the AprilTag C library);
 //! * [`cli`]: the `physhsi perception …` subcommands.
 //!
@@ -16,6 +17,7 @@ pub mod bench;
 pub mod cli;
 pub mod odometry;
 pub mod render;
+pub mod replay;
 pub mod rig;
 pub mod scene;
 pub mod study;

@@ -78,9 +78,6 @@ impl SimError {
 
     /// Shorthand for a [`SimError::InvalidInput`] error.
     pub(crate) fn input(what: &'static str, message: impl Into<String>) -> Self {
-        SimError::InvalidInput {
-            what,
-            message: message.into(),
-        }
+        SimError::InvalidInput { what, message: message.into() }
     }
 }

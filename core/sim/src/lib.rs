@@ -2,12 +2,25 @@
 //! objects, state read/write, blow-up detection, domain randomization and batched deterministic
 //! stepping.
 
+mod actuation;
+pub mod batch;
+pub mod bench;
+pub mod config;
 mod convert;
 pub mod error;
 pub mod model;
+pub mod picture;
+pub mod randomization;
+pub mod world;
 
+pub use batch::{BatchStats, SimBatch, env_rng};
+pub use config::{BlowUpThresholds, FrictionModel, Profile, SimConfig};
 pub use error::{Result, SimError};
 pub use model::{
-    Body, CollisionGroup, DefaultPose, G1Model, JointArray, JointSpec, Link, ModelOptions,
-    RobotCollider, NUM_JOINTS,
+    Body, CollisionGroup, DefaultPose, G1Model, JointArray, JointSpec, Link, ModelOptions, NUM_JOINTS,
+    RobotCollider,
+};
+pub use randomization::{DomainRandomization, EpisodeParams, OffsetMode, Range};
+pub use world::{
+    BlowUp, ObjectId, ObjectState, RobotState, RobotStateWrite, ShapeInstance, ShapeKind, StepHealth, World,
 };

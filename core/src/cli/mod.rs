@@ -3,6 +3,9 @@
 //! Exit status: 0 on success, 1 when a command fails, 2 for usage errors (including an unknown
 //! task name, whose message lists the registered tasks).
 
+mod bench;
+mod run_task;
+
 use crate::task::{UnknownTask, registered_tasks};
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -24,6 +27,20 @@ pub struct Cli {
 pub enum Command {
     /// List the registered tasks with a one-line description each.
     List,
+    /// Train, evaluate or deploy a task.
+    Run(run_task::RunArgs),
+    /// Print a task's effective configuration (profile defaults, file and --set overrides).
+    Config(run_task::ConfigArgs),
+    /// Benchmarks (simulation, learning, motion sampling, perception, recording).
+    #[command(subcommand)]
+    Bench(bench::BenchCommand),
+    /// Motion data: import the released dataset, export, annotate, split, smooth, inspect,
+    /// replay, check.
+    #[command(subcommand)]
+    Data(crate::data::DataCli),
+    /// Perception: the localization study and the offline replay of robot logs.
+    #[command(subcommand)]
+    Perception(physhsi_sensors::cli::PerceptionCommand),
 }
 
 /// Parses the process arguments, runs the command and returns the exit status.
@@ -57,6 +74,11 @@ fn execute(command: Command) -> anyhow::Result<()> {
             list_tasks();
             Ok(())
         }
+        Command::Run(args) => run_task::run(args),
+        Command::Config(args) => run_task::print_config(args),
+        Command::Bench(b) => bench::run(b),
+        Command::Data(d) => d.run(),
+        Command::Perception(p) => p.run(),
     }
 }
 

@@ -1,15 +1,21 @@
-//! What a task is: the [`Task`] trait, its building blocks ([`Reward`], and the snapshot they
-//! read) and the registry that finds tasks by name.
+//! What a task is: the [`Task`] factory (registered by name), the per-environment [`TaskEnv`],
+//! and their building blocks — [`Observation`], [`Reward`], [`Mask`] and the [`Snapshot`] they
+//! all read.
 //!
-//! A task crate implements [`Task`] and registers it with [`register_task!`](crate::register_task);
-//! nothing in `core` names any task.
+//! A task crate implements [`Task`] and registers it with
+//! [`register_task!`](crate::register_task); nothing in `core` names any task. Everything the
+//! generic training, evaluation and deployment loops need from a task comes through these traits.
 
+mod mask;
+mod observation;
 mod registry;
 mod reward;
 mod snapshot;
 #[cfg(any(test, feature = "test-support"))]
 pub mod test_support;
 
+pub use mask::{EstimateState, Mask, ObjectEstimate, estimate_in_base, object_observation};
+pub use observation::{ObsSchema, ObsSlice, Observation};
 pub use registry::{TaskRegistration, UnknownTask, duplicate_names, find_task, registered_tasks};
 pub use reward::{Reward, RewardGroup, WeightedReward};
 pub use snapshot::{
@@ -17,10 +23,79 @@ pub use snapshot::{
 };
 
 use crate::profile::Profile;
+use physhsi_assets::Assets;
+use physhsi_motion::features::{AmpLayout, ObjectPose};
+use physhsi_motion::library::MotionLib;
+use physhsi_sim::{G1Model, World};
+use rand_chacha::ChaCha8Rng;
+use std::sync::Arc;
 
 /// A trainable skill, registered with the framework.
 pub trait Task: Send + Sync {
     /// The task's own config section (`[task]`) with the defaults of `profile`. Every key a user
-    /// may set must be present here: the layered config rejects unknown keys.
-    fn default_config(&self, profile: Profile) -> toml::Table;
+    /// may set must be present: the layered config rejects unknown keys.
+    fn default_config(&self, profile: Profile) -> anyhow::Result<toml::Table>;
+
+    /// Builds the task for one run from its effective config section.
+    fn build(&self, ctx: &BuildContext<'_>) -> anyhow::Result<TaskBuild>;
+}
+
+/// What a task is given to build itself.
+pub struct BuildContext<'a> {
+    /// The run's profile.
+    pub profile: Profile,
+    /// The effective `[task]` section (defaults, file and `--set` merged).
+    pub config: &'a toml::Table,
+    /// The shared data folder.
+    pub assets: &'a Assets,
+    /// The robot model.
+    pub model: &'a Arc<G1Model>,
+    /// Initial-state randomization (`[env.reset]`), for the task's resets.
+    pub reset: &'a crate::env::ResetConfig,
+}
+
+/// Everything the generic loops need from a task for one run.
+pub struct TaskBuild {
+    /// Episode time limit (s); a time-out is bootstrapped by the learner.
+    pub episode_length_s: f32,
+    /// Task reward terms with their weights (the regularization terms are added by `core`).
+    pub rewards: Vec<WeightedReward>,
+    /// The actor's task observation, appended after the proprioception history.
+    pub task_observation: Box<dyn Observation>,
+    /// Whether the task observation is part of every history slot (paper) or only appended once
+    /// for the current step (release).
+    pub task_obs_in_history: bool,
+    /// Per-frame discriminator features; `None` trains without a style reward.
+    pub amp_layout: Option<AmpLayout>,
+    /// Reference motions for the discriminator and reference-state initialization.
+    pub motion: Option<Arc<MotionLib>>,
+    /// Names of the per-step info values ([`TaskEnv::info`]), e.g. `success`.
+    pub info_names: Vec<String>,
+    /// Creates the per-environment part of the task for env `index`.
+    pub make_env: Box<dyn Fn(usize) -> anyhow::Result<Box<dyn TaskEnv>> + Send + Sync>,
+}
+
+/// Why an episode ended early.
+pub type Termination = &'static str;
+
+/// The per-environment part of a task: scene, resets, perception model, termination and info.
+pub trait TaskEnv: Send {
+    /// Adds the task's scene objects to a fresh world (called once per world).
+    fn build_scene(&mut self, world: &mut World) -> anyhow::Result<()>;
+
+    /// Starts an episode: places the robot (default pose or a reference state) and randomizes
+    /// the scene. The world's actuator delay buffer is reset by the caller afterwards.
+    fn reset(&mut self, world: &mut World, rng: &mut ChaCha8Rng) -> anyhow::Result<()>;
+
+    /// The scene objects the task observation reads, in order, each with its mask.
+    fn observed_objects(&mut self) -> Vec<(&str, &mut dyn Mask)>;
+
+    /// The object the discriminator features include (pose in world), if the layout has one.
+    fn amp_object(&self, s: &Snapshot) -> Option<ObjectPose>;
+
+    /// `Some(reason)` when the episode must end now (not the time-out).
+    fn termination(&self, s: &Snapshot) -> Option<Termination>;
+
+    /// Writes the per-step info values named in [`TaskBuild::info_names`].
+    fn info(&self, s: &Snapshot, out: &mut [f32]);
 }

@@ -7,15 +7,7 @@
 
 use super::Snapshot;
 
-/// Which part of the paper's reward a term belongs to.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum RewardGroup {
-    /// Task reward r_G (goal reaching, sitting, carrying).
-    Task,
-    /// Regularization reward r_R (torques, smoothness, limits).
-    Regularization,
-}
+pub use physhsi_learn::env::RewardGroup;
 
 /// One reward term.
 pub trait Reward: Send + Sync {

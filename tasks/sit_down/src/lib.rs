@@ -1,4 +1,77 @@
 //! The `sit_down` task: the G1 starts anywhere in the room, walks to a chair (a thin static
 //! platform) and sits on it (paper appendix "Sit Down and Lie Down").
+//!
+//! - scene: [`scene`] (chair placement), randomized per episode;
+//! - observations: 9-D chair pose through the [`mask::ChairMask`] ([`observation`]);
+//! - rewards: [`rewards`] r_loco and r_sit (paper and release forms);
+//! - resets, termination and success: [`env`].
 
+pub mod config;
+pub mod env;
+pub mod mask;
+pub mod observation;
 pub mod rewards;
+pub mod scene;
+
+use config::SitDownConfig;
+use env::{INFO_NAMES, Motion, SitDownEnv};
+use physhsi_core::Profile;
+use physhsi_core::motion::features::AmpLayout;
+use physhsi_core::motion::library::{LibraryOptions, MotionLib};
+use physhsi_core::motion::rsi::RsiSampler;
+use physhsi_core::motion::skills::SkillConfig;
+use physhsi_core::task::{BuildContext, Task, TaskBuild, WeightedReward};
+use rewards::{LocoReward, SitReward};
+use std::sync::Arc;
+
+/// Registered name of the task.
+pub const NAME: &str = "sit_down";
+
+/// The sit_down task.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct SitDown;
+
+physhsi_core::register_task!(NAME, "walk to a chair anywhere in the room and sit on it", || Box::new(SitDown));
+
+impl Task for SitDown {
+    fn default_config(&self, profile: Profile) -> anyhow::Result<toml::Table> {
+        Ok(toml::Table::try_from(SitDownConfig::for_profile(profile))?)
+    }
+
+    fn build(&self, ctx: &BuildContext<'_>) -> anyhow::Result<TaskBuild> {
+        let cfg: SitDownConfig = toml::Value::Table(ctx.config.clone())
+            .try_into()
+            .map_err(|e| anyhow::anyhow!("config section `task` of sit_down is invalid: {e}"))?;
+        let skill_path = ctx.assets.skill_config(&cfg.skill_config);
+        let skills = SkillConfig::read(&skill_path)?;
+        let options = match ctx.profile {
+            Profile::Paper => LibraryOptions::default(),
+            Profile::Official => LibraryOptions::official("sitdown"),
+        };
+        let lib = Arc::new(MotionLib::from_skill_config(&skills, options)?);
+        let rsi = RsiSampler::new(&lib, &[("loco", cfg.rsi.loco_weight), ("sitDown", cfg.rsi.sit_weight)])?;
+        let motion = Arc::new(Motion { sit_skill: lib.skill_index("sitDown").ok(), rsi, lib: lib.clone() });
+        let amp_layout = match ctx.profile {
+            Profile::Paper => AmpLayout::Paper,
+            Profile::Official => AmpLayout::SIT_DOWN,
+        };
+        let rewards = vec![
+            WeightedReward::new(LocoReward::new(cfg.rewards.clone()), cfg.rewards.loco_weight),
+            WeightedReward::new(SitReward::new(cfg.rewards.clone()), cfg.rewards.sit_weight),
+        ];
+        let reset_cfg = ctx.reset.clone();
+        let env_cfg = cfg.clone();
+        Ok(TaskBuild {
+            episode_length_s: cfg.episode_length_s,
+            rewards,
+            task_observation: Box::new(observation::ChairObservation),
+            task_obs_in_history: ctx.profile == Profile::Paper,
+            amp_layout: Some(amp_layout),
+            motion: Some(lib),
+            info_names: INFO_NAMES.iter().map(|s| s.to_string()).collect(),
+            make_env: Box::new(move |_| {
+                Ok(Box::new(SitDownEnv::new(env_cfg.clone(), reset_cfg.clone(), Some(motion.clone()))) as _)
+            }),
+        })
+    }
+}

@@ -93,9 +93,14 @@ pub fn read_pt_bytes(path: &Path, bytes: &[u8], limits: &Limits) -> Result<PtArc
                 .into(),
         ));
     }
-    let mut zip = zip::ZipArchive::new(std::io::Cursor::new(bytes)).map_err(|e| archive_err(e.to_string()))?;
+    let mut zip =
+        zip::ZipArchive::new(std::io::Cursor::new(bytes)).map_err(|e| archive_err(e.to_string()))?;
     if zip.len() > limits.max_entries {
-        return Err(archive_err(format!("{} entries, more than the limit of {}", zip.len(), limits.max_entries)));
+        return Err(archive_err(format!(
+            "{} entries, more than the limit of {}",
+            zip.len(),
+            limits.max_entries
+        )));
     }
     let names: Vec<String> = zip
         .file_names()
@@ -109,7 +114,10 @@ pub fn read_pt_bytes(path: &Path, bytes: &[u8], limits: &Limits) -> Result<PtArc
     if let Some(order) = names.iter().find(|n| **n == format!("{prefix}byteorder")).cloned() {
         let order = read_entry(&mut zip, &order, 64).map_err(archive_err)?;
         if order != b"little" {
-            return Err(archive_err(format!("byte order {:?} is not supported (expected \"little\")", String::from_utf8_lossy(&order))));
+            return Err(archive_err(format!(
+                "byte order {:?} is not supported (expected \"little\")",
+                String::from_utf8_lossy(&order)
+            )));
         }
     }
     let pickle_bytes = read_entry(&mut zip, &pkl, limits.max_pickle_bytes).map_err(archive_err)?;
@@ -118,7 +126,11 @@ pub fn read_pt_bytes(path: &Path, bytes: &[u8], limits: &Limits) -> Result<PtArc
         let expected = numel.checked_mul(dtype.size()).ok_or("size overflows")?;
         let data = read_entry(&mut zip, &name, limits.max_storage_bytes)?;
         if data.len() < expected {
-            return Err(format!("entry {name} has {} bytes, {numel} {} elements need {expected}", data.len(), dtype.name()));
+            return Err(format!(
+                "entry {name} has {} bytes, {numel} {} elements need {expected}",
+                data.len(),
+                dtype.name()
+            ));
         }
         let mut data = data;
         data.truncate(expected);
@@ -141,7 +153,11 @@ pub fn read_pt_bytes(path: &Path, bytes: &[u8], limits: &Limits) -> Result<PtArc
 }
 
 /// Reads one zip entry completely, refusing entries larger than `max` bytes.
-fn read_entry<R: Read + std::io::Seek>(zip: &mut zip::ZipArchive<R>, name: &str, max: u64) -> Result<Vec<u8>, String> {
+fn read_entry<R: Read + std::io::Seek>(
+    zip: &mut zip::ZipArchive<R>,
+    name: &str,
+    max: u64,
+) -> Result<Vec<u8>, String> {
     let entry = zip.by_name(name).map_err(|e| format!("entry {name}: {e}"))?;
     if entry.size() > max {
         return Err(format!("entry {name} declares {} bytes, more than the limit of {max}", entry.size()));

@@ -119,7 +119,8 @@ impl Machine<'_, '_, '_> {
                 self.pos = end;
                 Ok(s)
             }
-            _ => self.err(format!("truncated: needs {n} more bytes, stream has {}", self.data.len() - self.pos)),
+            _ => self
+                .err(format!("truncated: needs {n} more bytes, stream has {}", self.data.len() - self.pos)),
         }
     }
 
@@ -212,7 +213,7 @@ impl Machine<'_, '_, '_> {
     }
 
     fn extend_top(&mut self, items: Vec<Item>, as_pairs: bool) -> Result<(), PickleError> {
-        if as_pairs && items.len() % 2 != 0 {
+        if as_pairs && !items.len().is_multiple_of(2) {
             return self.err("odd number of items for a dict");
         }
         let max_depth = self.limits.max_depth;
@@ -412,7 +413,9 @@ impl Machine<'_, '_, '_> {
                     let name = self.pop()?;
                     let module = self.pop()?;
                     match (module.value, name.value) {
-                        (PyValue::Str(module), PyValue::Str(name)) => self.push_leaf(PyValue::Global { module, name })?,
+                        (PyValue::Str(module), PyValue::Str(name)) => {
+                            self.push_leaf(PyValue::Global { module, name })?
+                        }
                         _ => return self.err("STACK_GLOBAL needs two strings"),
                     }
                 }
@@ -488,9 +491,13 @@ impl Machine<'_, '_, '_> {
             return self.err(format!("persistent id is a {}, expected a tuple", pid.kind()));
         };
         match parts.as_slice() {
-            [PyValue::Str(tag), PyValue::Global { name, .. }, PyValue::Str(key), _location, PyValue::Int(numel)]
-                if tag == "storage" =>
-            {
+            [
+                PyValue::Str(tag),
+                PyValue::Global { name, .. },
+                PyValue::Str(key),
+                _location,
+                PyValue::Int(numel),
+            ] if tag == "storage" => {
                 let Some(dtype) = DType::from_storage_class(name) else {
                     return self.err(format!("unsupported storage type {name}"));
                 };
@@ -522,10 +529,12 @@ impl Machine<'_, '_, '_> {
                 let t = self.rebuild_tensor(&a)?;
                 Ok(Item::leaf(PyValue::Tensor(t)))
             }
-            "torch._utils._rebuild_parameter" | "torch._utils._rebuild_parameter_with_state" => match a.into_iter().next() {
-                Some(PyValue::Tensor(t)) => Ok(Item::leaf(PyValue::Tensor(t))),
-                _ => self.err(format!("{full} expects a tensor as first argument")),
-            },
+            "torch._utils._rebuild_parameter" | "torch._utils._rebuild_parameter_with_state" => {
+                match a.into_iter().next() {
+                    Some(PyValue::Tensor(t)) => Ok(Item::leaf(PyValue::Tensor(t))),
+                    _ => self.err(format!("{full} expects a tensor as first argument")),
+                }
+            }
             "collections.OrderedDict" | "builtins.dict" => match a.as_slice() {
                 [] => Ok(Item::leaf(PyValue::Dict(Vec::new()))),
                 _ => self.err(format!("{full} with arguments is not supported")),

@@ -160,10 +160,7 @@ impl Tensor {
     /// The elements as f32 if the dtype is F32 (bit-exact).
     pub fn as_f32_vec(&self) -> Option<Vec<f32>> {
         (self.dtype == DType::F32).then(|| {
-            self.bytes
-                .chunks_exact(4)
-                .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-                .collect()
+            self.bytes.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect()
         })
     }
 
@@ -176,7 +173,9 @@ impl Tensor {
     pub fn to_f64_vec(&self) -> Option<Vec<f64>> {
         let b = &self.bytes;
         Some(match self.dtype {
-            DType::F32 => b.chunks_exact(4).map(|c| f64::from(f32::from_le_bytes([c[0], c[1], c[2], c[3]]))).collect(),
+            DType::F32 => {
+                b.chunks_exact(4).map(|c| f64::from(f32::from_le_bytes([c[0], c[1], c[2], c[3]]))).collect()
+            }
             DType::F64 => b.chunks_exact(8).map(le_f64).collect(),
             DType::F16 => return None,
             _ => self.to_i64_vec()?.into_iter().map(|v| v as f64).collect(),
@@ -188,7 +187,9 @@ impl Tensor {
         let b = &self.bytes;
         Some(match self.dtype {
             DType::I64 => b.chunks_exact(8).map(|c| le_f64_bits(c) as i64).collect(),
-            DType::I32 => b.chunks_exact(4).map(|c| i64::from(i32::from_le_bytes([c[0], c[1], c[2], c[3]]))).collect(),
+            DType::I32 => {
+                b.chunks_exact(4).map(|c| i64::from(i32::from_le_bytes([c[0], c[1], c[2], c[3]]))).collect()
+            }
             DType::I16 => b.chunks_exact(2).map(|c| i64::from(i16::from_le_bytes([c[0], c[1]]))).collect(),
             DType::I8 => b.iter().map(|&x| i64::from(x as i8)).collect(),
             DType::U8 | DType::Bool => b.iter().map(|&x| i64::from(x)).collect(),

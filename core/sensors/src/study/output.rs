@@ -124,8 +124,9 @@ pub fn write_plot(path: &Path, results: &[TrialResult]) -> anyhow::Result<()> {
         let bin = 0.2f32;
         let top = switches.iter().copied().fold(3.0f32, f32::max) + bin;
         let mut counts = vec![0u32; (top / bin).ceil() as usize];
+        let last = counts.len() - 1;
         for d in &switches {
-            counts[((d / bin).floor() as usize).min(counts.len() - 1)] += 1;
+            counts[((d / bin).floor() as usize).min(last)] += 1;
         }
         let max_count = counts.iter().copied().max().unwrap_or(1).max(1);
         let acquired = switches.len();

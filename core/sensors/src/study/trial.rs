@@ -11,13 +11,13 @@ use physhsi_perception::detect::{DetectorBackend, TagDetector};
 use physhsi_perception::estimator::{
     CoarseToFineEstimator, EstimateState, EstimatorConfig, ObjectMotion,
 };
-use physhsi_perception::se3::{Pose, pose_from, position_error, relative};
+use physhsi_perception::se3::{pose_from, position_error, relative};
 use physhsi_perception::tag::TagLayout;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::f32::consts::PI;
 
-/// One logged instant of a trial (at each camera frame).
+/// One logged instant of a trial (every `log_every` simulation steps).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct StudySample {
     /// Trial index.
@@ -51,15 +51,6 @@ const BOX_HALF: [f32; 3] = [0.2, 0.2, 0.2];
 const TAG_ID: u32 = 7;
 /// Nominal pelvis height while walking (metres).
 const PELVIS_HEIGHT: f32 = 0.75;
-
-fn state_name(state: EstimateState) -> &'static str {
-    match state {
-        EstimateState::Coarse => "coarse",
-        EstimateState::Fine => "fine",
-        EstimateState::Propagated => "propagated",
-        EstimateState::Masked => "masked",
-    }
-}
 
 /// Runs trial `index` of the study.
 pub fn run_trial(config: &StudyConfig, index: usize) -> anyhow::Result<TrialResult> {
@@ -167,6 +158,10 @@ pub fn run_trial(config: &StudyConfig, index: usize) -> anyhow::Result<TrialResu
             };
             estimator.push_frame(t, &camera_in_base, detection.as_ref().map(|d| &d.tag_in_camera))?;
         }
+        if !estimator.has_odometry() {
+            // The first odometry sample is still in flight (latency): stand still.
+            continue;
+        }
         let estimate = estimator.estimate(t)?;
         let truth = relative(&base, &object);
         let distance = (object.translation.vector.xy() - xy).norm();
@@ -178,7 +173,7 @@ pub fn run_trial(config: &StudyConfig, index: usize) -> anyhow::Result<TrialResu
                 trial: index,
                 t,
                 distance_m: distance,
-                state: state_name(estimate.state),
+                state: estimate.state.name(),
                 error_m: match estimate.state {
                     EstimateState::Masked => f32::NAN,
                     _ => position_error(&estimate.pose, &truth),

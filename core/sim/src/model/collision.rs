@@ -6,8 +6,9 @@
 //! housings, ankle-pitch spacers, shoulder pitch/roll, wrists, fingers, head) get none.
 //!
 //! Self-collision is limited to pairs that can really touch in the tasks, through rapier
-//! interaction groups: left leg vs right leg, forearms/hands vs trunk, legs and the other hand.
-//! Overlapping neighbours (thigh vs pelvis, upper arm vs torso) never generate contacts.
+//! interaction groups: left leg vs right leg, forearms/hands vs trunk and the other hand.
+//! Overlapping neighbours (thigh vs pelvis, upper arm vs torso) never generate contacts, and
+//! neither do hands vs thighs: the hand boxes touch the thighs in the standing default pose.
 
 use super::links::Body;
 use super::tree::Tree;
@@ -22,13 +23,13 @@ pub enum CollisionGroup {
     Scene,
     /// Pelvis and torso.
     Trunk,
-    /// Left thigh, shin and foot.
+    /// Left thigh, shin and foot: collide with the scene and the right leg.
     LeftLeg,
     /// Right thigh, shin and foot.
     RightLeg,
     /// Upper arms: collide with the scene only.
     UpperArm,
-    /// Left forearm and hand.
+    /// Left forearm and hand: collide with the scene, the trunk and the other hand.
     LeftHand,
     /// Right forearm and hand.
     RightHand,
@@ -54,11 +55,11 @@ impl CollisionGroup {
         let partners: &[CollisionGroup] = match self {
             Scene => &[Scene, Trunk, LeftLeg, RightLeg, UpperArm, LeftHand, RightHand],
             Trunk => &[Scene, LeftHand, RightHand],
-            LeftLeg => &[Scene, RightLeg, LeftHand, RightHand],
-            RightLeg => &[Scene, LeftLeg, LeftHand, RightHand],
+            LeftLeg => &[Scene, RightLeg],
+            RightLeg => &[Scene, LeftLeg],
             UpperArm => &[Scene],
-            LeftHand => &[Scene, Trunk, LeftLeg, RightLeg, RightHand],
-            RightHand => &[Scene, Trunk, LeftLeg, RightLeg, LeftHand],
+            LeftHand => &[Scene, Trunk, RightHand],
+            RightHand => &[Scene, Trunk, LeftHand],
         };
         let filter = partners
             .iter()
@@ -98,19 +99,17 @@ pub struct RobotCollider {
 /// Picks the colliders from the loader's output (meshes already turned into link-frame AABBs;
 /// the foot's tiny sole spheres are dropped, only boxes are kept). The error names a listed link
 /// that is missing from the URDF or has no box.
-pub(crate) fn select(tree: &Tree, loaded: &UrdfRobot, urdf: &rapier3d_urdf::urdf_rs::Robot) -> Result<Vec<RobotCollider>, String> {
+pub(crate) fn select(
+    tree: &Tree,
+    loaded: &UrdfRobot,
+    urdf: &rapier3d_urdf::urdf_rs::Robot,
+) -> Result<Vec<RobotCollider>, String> {
     let mut out = Vec::new();
     for part in Body::ALL {
         let name = part.urdf_link();
-        let frame = tree
-            .frames
-            .get(name)
-            .ok_or_else(|| format!("link `{name}` (needed for collision) not found"))?;
-        let Some(link) = loaded
-            .links
-            .iter()
-            .find(|l| urdf.links[l.urdf_link_index].name == name)
-        else {
+        let frame =
+            tree.frames.get(name).ok_or_else(|| format!("link `{name}` (needed for collision) not found"))?;
+        let Some(link) = loaded.links.iter().find(|l| urdf.links[l.urdf_link_index].name == name) else {
             return Err(format!("link `{name}` was not loaded"));
         };
         let before = out.len();

@@ -17,11 +17,7 @@ pub(crate) const GAIN_TABLE: [(&str, f32, f32); 11] = [
 
 /// kp and kd of a joint by the release's substring rule, `None` if no key matches.
 pub(crate) fn gains_for(joint: &str) -> Option<(f32, f32)> {
-    GAIN_TABLE
-        .iter()
-        .filter(|(key, _, _)| joint.contains(key))
-        .next_back()
-        .map(|&(_, kp, kd)| (kp, kd))
+    GAIN_TABLE.iter().rfind(|(key, _, _)| joint.contains(key)).map(|&(_, kp, kd)| (kp, kd))
 }
 
 /// The standing default pose (carrybox, sitdown, liedown, styleloco), by joint name.

@@ -32,16 +32,14 @@ pub type JointArray = [f32; NUM_JOINTS];
 /// Options for building the model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct ModelOptions {
-    /// Limited self-collision (legs vs legs, hands vs trunk/legs/other hand); `false` = the robot
+    /// Limited self-collision (leg vs leg, hands vs trunk and the other hand); `false` = the robot
     /// collides with the scene only (faster).
     pub self_collision: bool,
 }
 
 impl Default for ModelOptions {
     fn default() -> Self {
-        Self {
-            self_collision: true,
-        }
+        Self { self_collision: true }
     }
 }
 
@@ -79,8 +77,6 @@ pub struct JointSpec {
 pub struct G1Model {
     pub(crate) tree: Tree,
     joints: Vec<JointSpec>,
-    /// `tree.joints` index of each joint in `joint_id.txt` order.
-    pub(crate) joint_tree_index: Vec<usize>,
     standing: JointArray,
     seated: JointArray,
     colliders: Vec<RobotCollider>,
@@ -90,18 +86,12 @@ pub struct G1Model {
 }
 
 fn read(path: &Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|source| SimError::Io {
-        path: path.to_path_buf(),
-        source,
-    })
+    std::fs::read_to_string(path).map_err(|source| SimError::Io { path: path.to_path_buf(), source })
 }
 
 /// Parses `joint_id.txt`: lines `<index> <name>`, indices 0..29 in order.
 fn parse_joint_order(path: &Path, text: &str) -> Result<Vec<String>> {
-    let err = |message: String| SimError::JointOrder {
-        path: path.to_path_buf(),
-        message,
-    };
+    let err = |message: String| SimError::JointOrder { path: path.to_path_buf(), message };
     let mut names = Vec::new();
     for (line_no, line) in text.lines().enumerate() {
         let line = line.trim();
@@ -116,19 +106,12 @@ fn parse_joint_order(path: &Path, text: &str) -> Result<Vec<String>> {
             )));
         };
         if idx.parse::<usize>().ok() != Some(names.len()) {
-            return Err(err(format!(
-                "line {}: expected index {}, found `{idx}`",
-                line_no + 1,
-                names.len()
-            )));
+            return Err(err(format!("line {}: expected index {}, found `{idx}`", line_no + 1, names.len())));
         }
         names.push(name.to_string());
     }
     if names.len() != NUM_JOINTS {
-        return Err(err(format!(
-            "expected {NUM_JOINTS} joints, found {}",
-            names.len()
-        )));
+        return Err(err(format!("expected {NUM_JOINTS} joints, found {}", names.len())));
     }
     Ok(names)
 }
@@ -143,10 +126,7 @@ impl G1Model {
 
     /// Builds the model from an explicit URDF and joint-order file.
     pub fn from_files(urdf_path: &Path, order_path: &Path, options: &ModelOptions) -> Result<G1Model> {
-        let urdf_err = |message: String| SimError::Urdf {
-            path: urdf_path.to_path_buf(),
-            message,
-        };
+        let urdf_err = |message: String| SimError::Urdf { path: urdf_path.to_path_buf(), message };
         let text = read(urdf_path)?;
         let loader = UrdfLoaderOptions {
             mesh_converter: Some(MeshConverter::Aabb),
@@ -165,28 +145,25 @@ impl G1Model {
             )));
         }
         let mut joints = Vec::with_capacity(NUM_JOINTS);
-        let mut joint_tree_index = Vec::with_capacity(NUM_JOINTS);
         for (i, name) in order.iter().enumerate() {
-            let (ti, node) = tree
-                .joints
-                .iter()
-                .enumerate()
-                .find(|(_, j)| &j.name == name)
-                .ok_or_else(|| SimError::JointOrder {
-                    path: order_path.to_path_buf(),
-                    message: format!("joint {i} `{name}` is not a revolute joint of the URDF"),
+            let (ti, node) =
+                tree.joints.iter().enumerate().find(|(_, j)| &j.name == name).ok_or_else(|| {
+                    SimError::JointOrder {
+                        path: order_path.to_path_buf(),
+                        message: format!("joint {i} `{name}` is not a revolute joint of the URDF"),
+                    }
                 })?;
             if ti != i {
                 return Err(SimError::JointOrder {
                     path: order_path.to_path_buf(),
-                    message: format!(
-                        "joint {i} `{name}` is joint {ti} in the URDF's depth-first order"
-                    ),
+                    message: format!("joint {i} `{name}` is joint {ti} in the URDF's depth-first order"),
                 });
             }
             let (kp, kd) = gains::gains_for(name)
                 .ok_or_else(|| urdf_err(format!("joint `{name}` matches no gain group")))?;
-            if !(node.effort > 0.0) || !(node.lower < node.upper) {
+            if node.effort.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)
+                || node.lower.partial_cmp(&node.upper) != Some(std::cmp::Ordering::Less)
+            {
                 return Err(urdf_err(format!(
                     "joint `{name}`: expected effort > 0 and lower < upper, found effort {}, limits [{}, {}]",
                     node.effort, node.lower, node.upper
@@ -201,7 +178,6 @@ impl G1Model {
                 upper: node.upper,
                 velocity_limit: node.velocity,
             });
-            joint_tree_index.push(ti);
         }
         let standing = std::array::from_fn(|i| gains::standing_default(&joints[i].name));
         let seated = std::array::from_fn(|i| gains::seated_default(&joints[i].name));
@@ -215,16 +191,7 @@ impl G1Model {
                     .ok_or_else(|| urdf_err(format!("named link `{}` not found", l.urdf_name())))
             })
             .collect::<Result<Vec<_>>>()?;
-        Ok(G1Model {
-            tree,
-            joints,
-            joint_tree_index,
-            standing,
-            seated,
-            colliders,
-            link_frames,
-            options: *options,
-        })
+        Ok(G1Model { tree, joints, standing, seated, colliders, link_frames, options: *options })
     }
 
     /// The 29 joints in `joint_id.txt` order.
@@ -299,27 +266,56 @@ impl G1Model {
 
     /// Pose of a moving body relative to the pelvis at joint positions `q`.
     pub(crate) fn body_pose_in_pelvis(&self, body: usize, q: &JointArray) -> Pose {
+        // Body b > 0 is the child of joint b − 1, and joint order is `joint_id.txt` order
+        // (both checked at load), so the chain is walked by index.
         let mut chain = Vec::new();
         let mut b = body;
         while b != 0 {
-            let (ji, joint) = self
-                .tree
-                .joints
-                .iter()
-                .enumerate()
-                .find(|(_, j)| j.child_body == b)
-                .expect("every non-root body is the child of one joint (checked at load)");
-            chain.push((ji, joint));
+            let joint = &self.tree.joints[b - 1];
+            chain.push((b - 1, joint));
             b = joint.parent_body;
         }
         let mut pose = Pose::IDENTITY;
-        for (ji, joint) in chain.into_iter().rev() {
-            let qi = q[self.joint_tree_index.iter().position(|&t| t == ji).unwrap_or(ji)];
+        for (j, joint) in chain.into_iter().rev() {
             pose = pose
                 * joint.origin
-                * Pose::from_rotation(rapier3d::math::Rotation::from_axis_angle(joint.axis, qi));
+                * Pose::from_rotation(rapier3d::math::Rotation::from_axis_angle(joint.axis, q[j]));
         }
         pose
+    }
+
+    /// Joint torques (N·m) that hold the robot statically at `q` against gravity `g` (m/s²)
+    /// with the pelvis fixed and upright: τ_j = −axis_j · Σ_b (c_b − p_j) × m_b·(0, 0, −g) over the
+    /// bodies b below joint j. Computed from the URDF alone, independent of the physics engine.
+    pub fn gravity_holding_torques(&self, q: &JointArray, g: f32) -> JointArray {
+        let poses: Vec<Pose> = (0..self.num_bodies()).map(|b| self.body_pose_in_pelvis(b, q)).collect();
+        let weight = rapier3d::math::Vector::new(0.0, 0.0, -g);
+        std::array::from_fn(|j| {
+            let joint_pose = poses[j + 1];
+            let axis = joint_pose.rotation * self.tree.joints[j].axis;
+            let mut moment = rapier3d::math::Vector::ZERO;
+            for (b, pose) in poses.iter().enumerate().skip(1) {
+                if self.is_below(b, j + 1) {
+                    let m = self.tree.bodies[b].mass;
+                    let com = pose.transform_point(m.local_com);
+                    moment += (com - joint_pose.translation).cross(weight * m.mass());
+                }
+            }
+            -axis.dot(moment)
+        })
+    }
+
+    /// Whether body `b` is `ancestor` or lies below it in the tree.
+    fn is_below(&self, mut b: usize, ancestor: usize) -> bool {
+        loop {
+            if b == ancestor {
+                return true;
+            }
+            if b == 0 {
+                return false;
+            }
+            b = self.tree.joints[b - 1].parent_body;
+        }
     }
 
     /// Lowest point (z, pelvis frame) of the robot's collision boxes at joint positions `q`.

@@ -57,7 +57,8 @@ pub(crate) struct FrameNode {
 /// The kinematic tree read from a URDF.
 #[derive(Debug, Clone)]
 pub(crate) struct Tree {
-    /// Moving bodies, parents before children; index 0 is the root (pelvis).
+    /// Moving bodies, parents before children; index 0 is the root (pelvis) and body `b > 0` is
+    /// the child of joint `b − 1`.
     pub bodies: Vec<BodyNode>,
     /// Revolute joints in URDF depth-first order.
     pub joints: Vec<JointNode>,
@@ -70,12 +71,7 @@ pub(crate) struct Tree {
 pub(crate) fn urdf_pose(p: &urdf_rs::Pose) -> Pose {
     Pose::from_parts(
         Vector::new(p.xyz[0] as Real, p.xyz[1] as Real, p.xyz[2] as Real),
-        Rotation::from_euler(
-            EulerRot::ZYX,
-            p.rpy[2] as Real,
-            p.rpy[1] as Real,
-            p.rpy[0] as Real,
-        ),
+        Rotation::from_euler(EulerRot::ZYX, p.rpy[2] as Real, p.rpy[1] as Real, p.rpy[0] as Real),
     )
 }
 
@@ -101,44 +97,26 @@ fn link_mass(link: &urdf_rs::Link) -> Option<MassProperties> {
 
 /// Builds the tree; the error names the offending link or joint.
 pub(crate) fn build(robot: &urdf_rs::Robot) -> Result<Tree, String> {
-    let links: HashMap<&str, &urdf_rs::Link> =
-        robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
+    let links: HashMap<&str, &urdf_rs::Link> = robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
     let children: Vec<&str> = robot.joints.iter().map(|j| j.child.link.as_str()).collect();
-    let roots: Vec<&str> = robot
-        .links
-        .iter()
-        .map(|l| l.name.as_str())
-        .filter(|n| !children.contains(n))
-        .collect();
+    let roots: Vec<&str> =
+        robot.links.iter().map(|l| l.name.as_str()).filter(|n| !children.contains(n)).collect();
     let root = match roots.as_slice() {
         [r] => *r,
         _ => return Err(format!("expected exactly one root link, found {roots:?}")),
     };
     let mut tree = Tree {
-        bodies: vec![BodyNode {
-            name: root.to_string(),
-            mass: MassProperties::default(),
-        }],
+        bodies: vec![BodyNode { name: root.to_string(), mass: MassProperties::default() }],
         joints: Vec::new(),
         frames: HashMap::new(),
     };
-    tree.frames.insert(
-        root.to_string(),
-        FrameNode {
-            body: 0,
-            pose: Pose::IDENTITY,
-        },
-    );
+    tree.frames.insert(root.to_string(), FrameNode { body: 0, pose: Pose::IDENTITY });
     // Depth-first walk in URDF joint order (the order of `joint_id.txt`).
     let mut stack = vec![root];
     let mut order = Vec::new();
     while let Some(link) = stack.pop() {
         order.push(link);
-        let below: Vec<&urdf_rs::Joint> = robot
-            .joints
-            .iter()
-            .filter(|j| j.parent.link == link)
-            .collect();
+        let below: Vec<&urdf_rs::Joint> = robot.joints.iter().filter(|j| j.parent.link == link).collect();
         for joint in below.iter().rev() {
             stack.push(joint.child.link.as_str());
         }
@@ -149,21 +127,14 @@ pub(crate) fn build(robot: &urdf_rs::Robot) -> Result<Tree, String> {
             .iter()
             .find(|j| j.child.link == *link)
             .ok_or_else(|| format!("link `{link}` has no parent joint"))?;
-        let parent = tree
-            .frames
-            .get(joint.parent.link.as_str())
-            .cloned()
-            .ok_or_else(|| format!("joint `{}`: unknown parent link `{}`", joint.name, joint.parent.link))?;
+        let parent =
+            tree.frames.get(joint.parent.link.as_str()).cloned().ok_or_else(|| {
+                format!("joint `{}`: unknown parent link `{}`", joint.name, joint.parent.link)
+            })?;
         let origin = parent.pose * urdf_pose(&joint.origin);
         match joint.joint_type {
             urdf_rs::JointType::Fixed => {
-                tree.frames.insert(
-                    link.to_string(),
-                    FrameNode {
-                        body: parent.body,
-                        pose: origin,
-                    },
-                );
+                tree.frames.insert(link.to_string(), FrameNode { body: parent.body, pose: origin });
             }
             urdf_rs::JointType::Revolute => {
                 let axis = Vector::new(
@@ -175,10 +146,7 @@ pub(crate) fn build(robot: &urdf_rs::Robot) -> Result<Tree, String> {
                     return Err(format!("joint `{}` has a zero axis", joint.name));
                 }
                 let body = tree.bodies.len();
-                tree.bodies.push(BodyNode {
-                    name: link.to_string(),
-                    mass: MassProperties::default(),
-                });
+                tree.bodies.push(BodyNode { name: link.to_string(), mass: MassProperties::default() });
                 tree.joints.push(JointNode {
                     name: joint.name.clone(),
                     parent_body: parent.body,
@@ -190,13 +158,7 @@ pub(crate) fn build(robot: &urdf_rs::Robot) -> Result<Tree, String> {
                     effort: joint.limit.effort as f32,
                     velocity: joint.limit.velocity as f32,
                 });
-                tree.frames.insert(
-                    link.to_string(),
-                    FrameNode {
-                        body,
-                        pose: Pose::IDENTITY,
-                    },
-                );
+                tree.frames.insert(link.to_string(), FrameNode { body, pose: Pose::IDENTITY });
             }
             ref other => {
                 return Err(format!(
@@ -211,7 +173,7 @@ pub(crate) fn build(robot: &urdf_rs::Robot) -> Result<Tree, String> {
         let frame = &tree.frames[*name];
         if let Some(m) = links.get(name).and_then(|l| link_mass(l)) {
             let body = &mut tree.bodies[frame.body];
-            body.mass = body.mass + m.transform_by(&frame.pose);
+            body.mass += m.transform_by(&frame.pose);
         }
     }
     if let Some(b) = tree.bodies.iter().find(|b| b.mass.mass() <= 0.0) {

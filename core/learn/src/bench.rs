@@ -1,0 +1,290 @@
+//! `physhsi bench learn`: throughput of the learner at the paper's sizes (issue 4, item 8),
+//! side by side with the PyTorch 2.15 CPU figures measured on this machine class.
+//!
+//! * PPO: actor 615 → [512, 256, 256] → 29, critic 700 → [512, 256, 256] → 2 (dual), ELU; one
+//!   update over 98,304 samples (4096 envs × 24 steps), 5 epochs × 4 minibatches, L2C2 off.
+//!   `ppo_samples_per_s` = samples × epochs / wall time.
+//! * Discriminator: 610 → [512, 256, 256] → 1, ReLU; one update = 4096 policy + 4096 reference
+//!   windows (forward, BCE, backward, penalty, Adam); `disc_*_samples_per_s` = 8192 × updates /
+//!   wall time, with and without the gradient penalty.
+//! * Actor batch-1 inference latency (median and p99 of single-observation forward passes).
+//!
+//! Each thread count runs inside its own rayon pool of that size.
+
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+
+use crate::activation::Activation;
+use crate::adam::Adam;
+use crate::config::{AmpConfig, CriticKind, LearnConfig, Profile};
+use crate::discriminator::Discriminator;
+use crate::error::LearnError;
+use crate::linalg::Matrix;
+use crate::losses::DiscObjective;
+use crate::policy::ActorCritic;
+use crate::ppo::{Learner, RolloutBatch};
+
+/// Command-line arguments of `physhsi bench learn`.
+#[derive(Clone, Debug, clap::Args)]
+pub struct BenchArgs {
+    /// Thread counts to measure, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "1,2")]
+    pub threads: Vec<usize>,
+    /// Print the report as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Results for one thread count.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ThreadReport {
+    /// PPO update throughput (sample-epochs per second).
+    pub ppo_samples_per_s: f64,
+    /// Discriminator update throughput with the gradient penalty.
+    pub disc_gp_samples_per_s: f64,
+    /// Discriminator update throughput without the penalty.
+    pub disc_nogp_samples_per_s: f64,
+    /// Actor batch-1 latency, median (µs).
+    pub actor_b1_median_us: f64,
+    /// Actor batch-1 latency, 99th percentile (µs).
+    pub actor_b1_p99_us: f64,
+}
+
+/// The whole report: `{"threads": {"1": {…}, "2": {…}}}`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BenchReport {
+    /// Results per thread count.
+    pub threads: BTreeMap<String, ThreadReport>,
+}
+
+/// Benchmark sizes (the issue's sizes in [`Sizes::ISSUE`]; smaller ones for the module test).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Sizes {
+    envs: usize,
+    steps: usize,
+    actor_in: usize,
+    critic_in: usize,
+    actions: usize,
+    disc_in: usize,
+    disc_batch: usize,
+    disc_updates: usize,
+    latency_reps: usize,
+    hidden: [usize; 3],
+}
+
+impl Sizes {
+    /// Issue 4, item 8.
+    pub(crate) const ISSUE: Sizes = Sizes {
+        envs: 4096,
+        steps: 24,
+        actor_in: 615,
+        critic_in: 700,
+        actions: 29,
+        disc_in: 610,
+        disc_batch: 4096,
+        disc_updates: 20,
+        latency_reps: 5000,
+        hidden: [512, 256, 256],
+    };
+}
+
+/// PyTorch 2.15 CPU figures for (1, 2) threads from the issue: PPO, disc with penalty, disc
+/// without (midpoint of the stated range), actor batch-1 median (µs).
+const TORCH: [(f64, f64); 4] =
+    [(18_600.0, 34_700.0), (20_000.0, 39_000.0), (34_000.0, 64_000.0), (136.0, 56.0)];
+
+/// Runs the benchmark at the issue's sizes for every requested thread count.
+pub fn run(args: &BenchArgs) -> Result<BenchReport, LearnError> {
+    run_sizes(args, Sizes::ISSUE)
+}
+
+pub(crate) fn run_sizes(args: &BenchArgs, sizes: Sizes) -> Result<BenchReport, LearnError> {
+    let mut threads = BTreeMap::new();
+    for &t in &args.threads {
+        if t == 0 {
+            return Err(LearnError::config("--threads", 0, "expected thread counts ≥ 1"));
+        }
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(t).build().map_err(|e| {
+            LearnError::config("--threads", t, &format!("could not build a thread pool: {e}"))
+        })?;
+        let report = pool.install(|| measure(sizes))?;
+        tracing::info!(threads = t, ?report, "bench learn");
+        threads.insert(t.to_string(), report);
+    }
+    Ok(BenchReport { threads })
+}
+
+fn random_matrix(rng: &mut ChaCha8Rng, rows: usize, cols: usize) -> Matrix {
+    Matrix { rows, cols, data: (0..rows * cols).map(|_| rng.random_range(-1.0f32..1.0)).collect() }
+}
+
+fn measure(s: Sizes) -> Result<ThreadReport, LearnError> {
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    let mut cfg = LearnConfig::for_profile(Profile::Paper);
+    cfg.networks.actor_hidden = s.hidden.to_vec();
+    cfg.networks.critic_hidden = s.hidden.to_vec();
+    cfg.networks.critic = CriticKind::Dual;
+    cfg.l2c2.enabled = false;
+    let ac = ActorCritic::new(&cfg.networks, s.actor_in, s.critic_in, s.actions, &mut rng);
+    let ppo_samples_per_s = ppo_throughput(&cfg, ac.clone(), s, &mut rng)?;
+    let amp = AmpConfig {
+        hidden: s.hidden.to_vec(),
+        activation: Activation::Relu,
+        objective: DiscObjective::Bce,
+        ..cfg.amp.clone()
+    };
+    let gp = disc_throughput(&amp, s, 1.0, &mut rng)?;
+    let nogp = disc_throughput(&amp, s, 0.0, &mut rng)?;
+    let (median, p99) = actor_latency(&ac, s, &mut rng)?;
+    Ok(ThreadReport {
+        ppo_samples_per_s,
+        disc_gp_samples_per_s: gp,
+        disc_nogp_samples_per_s: nogp,
+        actor_b1_median_us: median,
+        actor_b1_p99_us: p99,
+    })
+}
+
+fn ppo_throughput(
+    cfg: &LearnConfig,
+    ac: ActorCritic,
+    s: Sizes,
+    rng: &mut ChaCha8Rng,
+) -> Result<f64, LearnError> {
+    let n = s.envs * s.steps;
+    let actions = random_matrix(rng, n, s.actions);
+    let means = random_matrix(rng, n, s.actions);
+    let std = ac.effective_std();
+    let log_probs =
+        (0..n).map(|i| crate::losses::gaussian_log_prob(means.row(i), &std, actions.row(i))).collect();
+    let batch = RolloutBatch {
+        num_envs: s.envs,
+        actor_obs: random_matrix(rng, n + s.envs, s.actor_in),
+        critic_obs: random_matrix(rng, n + s.envs, s.critic_in),
+        not_done: vec![1.0; n],
+        actions,
+        means,
+        std,
+        log_probs,
+        values: random_matrix(rng, n, 2),
+        returns: random_matrix(rng, n, 2),
+        advantages: (0..n).map(|_| rng.random_range(-1.0f32..1.0)).collect(),
+        amp: None,
+    };
+    let mut learner = Learner::new(cfg, ac, None);
+    let t0 = Instant::now();
+    learner.update(cfg, &batch, None, None, rng)?;
+    Ok((n * cfg.ppo.epochs) as f64 / t0.elapsed().as_secs_f64())
+}
+
+fn disc_throughput(amp: &AmpConfig, s: Sizes, w_gp: f32, rng: &mut ChaCha8Rng) -> Result<f64, LearnError> {
+    let mut disc = Discriminator::new(amp, s.disc_in, rng);
+    disc.grad_penalty = w_gp;
+    let expert = random_matrix(rng, s.disc_batch, s.disc_in);
+    let policy = random_matrix(rng, s.disc_batch, s.disc_in);
+    let mut adam = Adam::new(disc.net.num_params(), 0.0);
+    let mut grad = vec![0.0f32; disc.net.num_params()];
+    let t0 = Instant::now();
+    for _ in 0..s.disc_updates {
+        grad.iter_mut().for_each(|g| *g = 0.0);
+        disc.loss_and_grad(expert.clone(), policy.clone(), &mut grad)?;
+        adam.step(disc.net.params_mut(), &grad, 1e-4);
+    }
+    Ok((2 * s.disc_batch * s.disc_updates) as f64 / t0.elapsed().as_secs_f64())
+}
+
+fn actor_latency(ac: &ActorCritic, s: Sizes, rng: &mut ChaCha8Rng) -> Result<(f64, f64), LearnError> {
+    let obs = random_matrix(rng, 1, s.actor_in);
+    for _ in 0..s.latency_reps / 10 {
+        ac.act_deterministic(&obs)?;
+    }
+    let mut us = Vec::with_capacity(s.latency_reps);
+    for _ in 0..s.latency_reps {
+        let t0 = Instant::now();
+        let a = ac.act_deterministic(&obs)?;
+        us.push(t0.elapsed().as_secs_f64() * 1e6);
+        std::hint::black_box(a);
+    }
+    us.sort_by(f64::total_cmp);
+    let at = |q: f64| us[((us.len() - 1) as f64 * q).round() as usize];
+    Ok((at(0.5), at(0.99)))
+}
+
+impl std::fmt::Display for BenchReport {
+    /// A table with the ratio to PyTorch per line (> 1 = faster; for latency, PyTorch / ours).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(
+            f,
+            "| threads | PPO samples/s | disc+GP samples/s | disc samples/s | actor b1 median µs | actor b1 p99 µs |"
+        )?;
+        writeln!(f, "|---|---|---|---|---|---|")?;
+        for (t, r) in &self.threads {
+            let torch = |i: usize| match t.as_str() {
+                "1" => Some(TORCH[i].0),
+                "2" => Some(TORCH[i].1),
+                _ => None,
+            };
+            let ratio = |v: f64, i: usize, inverse: bool| match torch(i) {
+                Some(b) => format!(" ({:.2}× PyTorch)", if inverse { b / v } else { v / b }),
+                None => String::new(),
+            };
+            writeln!(
+                f,
+                "| {t} | {:.0}{} | {:.0}{} | {:.0}{} | {:.1}{} | {:.1} |",
+                r.ppo_samples_per_s,
+                ratio(r.ppo_samples_per_s, 0, false),
+                r.disc_gp_samples_per_s,
+                ratio(r.disc_gp_samples_per_s, 1, false),
+                r.disc_nogp_samples_per_s,
+                ratio(r.disc_nogp_samples_per_s, 2, false),
+                r.actor_b1_median_us,
+                ratio(r.actor_b1_median_us, 3, true),
+                r.actor_b1_p99_us
+            )?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The report has one entry per thread count, in the JSON shape the CLI prints.
+    #[test]
+    fn small_bench_reports_every_thread_count_in_the_documented_shape() {
+        let sizes = Sizes {
+            envs: 16,
+            steps: 4,
+            actor_in: 9,
+            critic_in: 11,
+            actions: 3,
+            disc_in: 7,
+            disc_batch: 16,
+            disc_updates: 2,
+            latency_reps: 20,
+            hidden: [16, 8, 8],
+        };
+        let args = BenchArgs { threads: vec![1, 2], json: true };
+        let report = run_sizes(&args, sizes).unwrap();
+        let json = serde_json::to_value(&report).unwrap();
+        for t in ["1", "2"] {
+            let r = &json["threads"][t];
+            for key in [
+                "ppo_samples_per_s",
+                "disc_gp_samples_per_s",
+                "disc_nogp_samples_per_s",
+                "actor_b1_median_us",
+                "actor_b1_p99_us",
+            ] {
+                assert!(r[key].as_f64().is_some_and(|v| v > 0.0), "{t}/{key}: {r}");
+            }
+        }
+        assert!(report.to_string().contains("× PyTorch"));
+        assert!(run_sizes(&BenchArgs { threads: vec![0], json: false }, sizes).is_err());
+    }
+}

@@ -1,0 +1,233 @@
+//! Saving a [`Runner`] to a checkpoint and resuming it bit-exactly.
+//!
+//! A checkpoint holds the config (TOML), the env declaration with its observation schemas
+//! (JSON), the networks, every optimizer moment, the learning rate, the normalizers, the
+//! replay buffer, the learner's RNG position, the running episode statistics, the current
+//! observations and the env state from [`VecEnv::save_state`]. An env that cannot save its
+//! state ([`EnvError::StateUnsupported`]) is re-initialised with `reset(seed + iteration)` on
+//! resume: training continues correctly but not bit-identically.
+
+use std::path::{Path, PathBuf};
+
+use crate::checkpoint::{Reader, Writer};
+use crate::config::LearnConfig;
+use crate::discriminator::{Discriminator, ReplayBuffer};
+use crate::env::{EnvError, EnvSpec, ExpertSource, Observations, VecEnv};
+use crate::error::LearnError;
+use crate::mlp::{Mlp, MlpSpec};
+use crate::normalizer::Normalizer;
+use crate::policy::ActorCritic;
+use crate::ppo::{Learner, Optimizers};
+use crate::runner::{RunState, Runner};
+
+fn write_mlp(w: &mut Writer, m: &Mlp) {
+    w.str(&serde_json::to_string(m.spec()).unwrap_or_default());
+    w.f32s(m.params());
+}
+
+fn read_mlp(r: &mut Reader<'_>, field: &str, path: &Path) -> Result<Mlp, LearnError> {
+    let spec: MlpSpec = serde_json::from_str(&r.str(field)?).map_err(|e| LearnError::Checkpoint {
+        path: path.to_path_buf(),
+        message: format!("field `{field}`: {e}"),
+    })?;
+    Mlp::from_params(spec, r.f32s(field)?)
+}
+
+fn write_norm(w: &mut Writer, n: &Option<Normalizer>) {
+    match n {
+        None => w.u64(0),
+        Some(n) => {
+            w.u64(1);
+            w.f64s(&n.mean);
+            w.f64s(&n.var);
+            w.f64s(&[n.count]);
+            w.f32(n.clip);
+        }
+    }
+}
+
+fn read_norm(r: &mut Reader<'_>, field: &str) -> Result<Option<Normalizer>, LearnError> {
+    if r.u64(field)? == 0 {
+        return Ok(None);
+    }
+    let (mean, var, count, clip) = (r.f64s(field)?, r.f64s(field)?, r.f64s(field)?, r.f32(field)?);
+    Ok(Some(Normalizer { mean, var, count: count.first().copied().unwrap_or(0.0), clip }))
+}
+
+impl<E: VecEnv> Runner<E> {
+    /// Writes a checkpoint atomically (temporary file, then rename).
+    pub fn save_checkpoint(&self, path: &Path) -> Result<(), LearnError> {
+        let mut w = Writer::default();
+        w.str(&self.cfg.to_toml());
+        w.str(&serde_json::to_string(self.spec()).unwrap_or_default());
+        let s = &self.state;
+        w.u64(s.iteration as u64);
+        w.u64(s.env_steps);
+        let l = &self.learner;
+        w.f32(l.lr);
+        write_mlp(&mut w, &l.ac.actor);
+        w.f32s(&l.ac.std);
+        write_mlp(&mut w, &l.ac.critic);
+        match &l.disc {
+            None => w.u64(0),
+            Some(d) => {
+                w.u64(1);
+                write_mlp(&mut w, &d.net);
+            }
+        }
+        for a in [&l.opt.actor, &l.opt.std, &l.opt.critic, &l.opt.disc_trunk, &l.opt.disc_head] {
+            w.adam(a);
+        }
+        w.rng(&s.rng);
+        w.matrix(&s.obs.actor);
+        w.matrix(&s.obs.critic);
+        write_norm(&mut w, &s.actor_norm);
+        write_norm(&mut w, &s.critic_norm);
+        match &s.replay {
+            None => w.u64(0),
+            Some(r) => {
+                w.u64(1);
+                w.u64(r.capacity as u64);
+                w.u64(r.dim as u64);
+                w.f32s(&r.data);
+                w.u64(r.len as u64);
+                w.u64(r.next as u64);
+            }
+        }
+        w.f32s(&s.episode_return);
+        w.f64s(&s.episode_length.iter().map(|v| *v as f64).collect::<Vec<_>>());
+        match self.env().save_state() {
+            Ok(bytes) => {
+                w.u64(1);
+                w.bytes(&bytes);
+            }
+            Err(EnvError::StateUnsupported(why)) => {
+                tracing::warn!(%why, "env state not saved: a resume re-initialises the envs");
+                w.u64(0);
+            }
+            Err(e) => return Err(LearnError::Env(format!("VecEnv::save_state: {e}"))),
+        }
+        w.write_atomic(path)
+    }
+
+    /// Resumes from a checkpoint with the given env (of the same declaration) and expert source.
+    pub fn resume(
+        path: &Path,
+        mut env: E,
+        expert: Option<Box<dyn ExpertSource>>,
+        out_dir: Option<PathBuf>,
+    ) -> Result<Self, LearnError> {
+        let ck = Checkpoint::load(path)?;
+        if ck.spec != env.spec() {
+            return Err(LearnError::Checkpoint {
+                path: path.to_path_buf(),
+                message: format!(
+                    "saved for a different env declaration (observation schemas, actions or reward terms differ): saved {:?}, env {:?}",
+                    ck.spec,
+                    env.spec()
+                ),
+            });
+        }
+        let mut state = ck.state;
+        match ck.env_state {
+            None => {
+                tracing::warn!(
+                    "checkpoint has no env state: re-initialising the envs (resume is not bit-exact)"
+                );
+                state.obs = env
+                    .reset(ck.cfg.seed.wrapping_add(state.iteration as u64))
+                    .map_err(|e| LearnError::Env(format!("VecEnv::reset: {e}")))?;
+            }
+            Some(bytes) => {
+                env.load_state(&bytes).map_err(|e| LearnError::Env(format!("VecEnv::load_state: {e}")))?;
+            }
+        }
+        Runner::from_parts(ck.cfg, env, expert, ck.learner, state, out_dir)
+    }
+}
+
+/// Everything a checkpoint holds, readable without an environment (evaluation, deployment,
+/// inspection).
+#[derive(Clone, Debug)]
+pub struct Checkpoint {
+    /// The run's configuration.
+    pub cfg: LearnConfig,
+    /// The env declaration (observation schemas, actions, reward terms).
+    pub spec: EnvSpec,
+    /// Networks, optimizer states, learning rate.
+    pub learner: Learner,
+    /// Run state (iteration, RNG, observations, normalizers, replay, episode statistics).
+    pub state: RunState,
+    /// The env's saved state, if it supports saving.
+    pub env_state: Option<Vec<u8>>,
+}
+
+impl Checkpoint {
+    /// Reads and verifies a checkpoint file.
+    pub fn load(path: &Path) -> Result<Self, LearnError> {
+        let mut r = Reader::open(path)?;
+        let bad = |m: String| LearnError::Checkpoint { path: path.to_path_buf(), message: m };
+        let cfg = LearnConfig::from_toml_str(&r.str("config")?, &format!("{} (config)", path.display()))?;
+        let spec: EnvSpec =
+            serde_json::from_str(&r.str("env spec")?).map_err(|e| bad(format!("field `env spec`: {e}")))?;
+        let iteration = r.u64("iteration")? as usize;
+        let env_steps = r.u64("env_steps")?;
+        let lr = r.f32("learning rate")?;
+        let actor = read_mlp(&mut r, "actor", path)?;
+        let std = r.f32s("action std")?;
+        let critic = read_mlp(&mut r, "critic", path)?;
+        let disc = match r.u64("discriminator flag")? {
+            0 => None,
+            _ => Some(Discriminator {
+                net: read_mlp(&mut r, "discriminator", path)?,
+                objective: cfg.amp.objective,
+                grad_penalty: cfg.amp.grad_penalty,
+            }),
+        };
+        let dp = disc.as_ref().map_or(0, |d| d.net.num_params());
+        let head = disc.as_ref().map_or(0, |d| d.net.head_range().len());
+        let opt = Optimizers {
+            actor: r.adam("adam actor", actor.num_params())?,
+            std: r.adam("adam std", std.len())?,
+            critic: r.adam("adam critic", critic.num_params())?,
+            disc_trunk: r.adam("adam disc trunk", dp - head)?,
+            disc_head: r.adam("adam disc head", head)?,
+        };
+        let rng = r.rng("rng")?;
+        let obs = Observations { actor: r.matrix("obs actor")?, critic: r.matrix("obs critic")? };
+        let actor_norm = read_norm(&mut r, "actor normalizer")?;
+        let critic_norm = read_norm(&mut r, "critic normalizer")?;
+        let replay = match r.u64("replay flag")? {
+            0 => None,
+            _ => {
+                let (capacity, dim) = (r.u64("replay")? as usize, r.u64("replay")? as usize);
+                let data = r.f32s("replay")?;
+                let (len, next) = (r.u64("replay")? as usize, r.u64("replay")? as usize);
+                if data.len() != capacity * dim || len > capacity || next >= capacity.max(1) {
+                    return Err(bad("field `replay`: inconsistent sizes".into()));
+                }
+                Some(ReplayBuffer { capacity, dim, data, len, next })
+            }
+        };
+        let episode_return = r.f32s("episode returns")?;
+        let episode_length = r.f64s("episode lengths")?.into_iter().map(|v| v as u64).collect();
+        let env_state = match r.u64("env state flag")? {
+            0 => None,
+            _ => Some(r.bytes("env state")?),
+        };
+        r.finish()?;
+        let learner = Learner { ac: ActorCritic { actor, std, critic }, disc, opt, lr };
+        let state = RunState {
+            iteration,
+            env_steps,
+            rng,
+            obs,
+            actor_norm,
+            critic_norm,
+            replay,
+            episode_return,
+            episode_length,
+        };
+        Ok(Self { cfg, spec, learner, state, env_state })
+    }
+}

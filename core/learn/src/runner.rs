@@ -1,0 +1,514 @@
+//! The training loop over a [`VecEnv`]: rollouts, reward composition, GAE per critic head,
+//! PPO + AMP updates, per-iteration logs and bit-exact checkpoints.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use crate::config::{Bootstrap, LearnConfig};
+use crate::discriminator::{Discriminator, ReplayBuffer};
+use crate::env::{EnvSpec, ExpertSource, Observations, StepOut, VecEnv};
+use crate::error::LearnError;
+use crate::gae::{gae, normalize};
+use crate::linalg::Matrix;
+use crate::logger::{IterationLog, IterationLogger};
+use crate::normalizer::Normalizer;
+use crate::policy::ActorCritic;
+use crate::ppo::{Learner, RolloutBatch};
+use crate::reward::RewardComposer;
+
+/// Run state besides the networks: what a bit-exact resume needs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunState {
+    /// Iterations completed.
+    pub iteration: usize,
+    /// Env steps taken (summed over envs).
+    pub env_steps: u64,
+    /// The learner's random stream (actions, minibatches, L2C2, expert sampling).
+    pub rng: ChaCha8Rng,
+    /// Raw (unnormalised) observations the next step acts on.
+    pub obs: Observations,
+    /// Actor observation normalizer, if enabled.
+    pub actor_norm: Option<Normalizer>,
+    /// Critic observation normalizer, if enabled.
+    pub critic_norm: Option<Normalizer>,
+    /// Policy-window replay buffer, if enabled.
+    pub replay: Option<ReplayBuffer>,
+    /// Return so far of each env's running episode.
+    pub episode_return: Vec<f32>,
+    /// Length so far of each env's running episode.
+    pub episode_length: Vec<u64>,
+}
+
+/// Trains a policy on an environment.
+pub struct Runner<E: VecEnv> {
+    /// Configuration in effect.
+    pub cfg: LearnConfig,
+    spec: EnvSpec,
+    env: E,
+    expert: Option<Box<dyn ExpertSource>>,
+    /// Networks and optimizers.
+    pub learner: Learner,
+    /// Run state.
+    pub state: RunState,
+    composer: RewardComposer,
+    out_dir: Option<PathBuf>,
+}
+
+/// Statistics of one rollout, for the log.
+#[derive(Default)]
+struct RolloutStats {
+    terms: Vec<f64>,
+    info: Vec<f64>,
+    reward_total: f64,
+    reward_env: f64,
+    reward_style: f64,
+    logit_policy: f64,
+    finished_return: f64,
+    finished_length: f64,
+    episodes: u64,
+    nonfinite: u64,
+    sim_seconds: f64,
+}
+
+fn env_err(what: &str) -> impl Fn(crate::env::EnvError) -> LearnError + '_ {
+    move |e| LearnError::Env(format!("{what}: {e}"))
+}
+
+impl<E: VecEnv> Runner<E> {
+    /// A fresh run: networks from `cfg.seed`, envs reset with the same seed. `out_dir` receives
+    /// `train.csv`, `train.jsonl` and checkpoints; `expert` is required when the env declares an
+    /// AMP observation.
+    pub fn new(
+        cfg: LearnConfig,
+        mut env: E,
+        expert: Option<Box<dyn ExpertSource>>,
+        out_dir: Option<PathBuf>,
+    ) -> Result<Self, LearnError> {
+        cfg.validate()?;
+        let spec = env.spec();
+        let composer = RewardComposer::new(&cfg.reward, &spec)?;
+        let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+        let ac = ActorCritic::new(
+            &cfg.networks,
+            spec.actor_obs.dim(),
+            spec.critic_obs.dim(),
+            spec.action_dim,
+            &mut rng,
+        );
+        let disc = match (&spec.amp_obs, &expert) {
+            (Some(amp), Some(_)) => Some(Discriminator::new(&cfg.amp, amp.dim(), &mut rng)),
+            (Some(_), None) => {
+                return Err(LearnError::Env(
+                    "the env declares an AMP observation but no ExpertSource was given".into(),
+                ));
+            }
+            (None, _) => None,
+        };
+        let learner = Learner::new(&cfg, ac, disc);
+        let obs = env.reset(cfg.seed).map_err(env_err("VecEnv::reset"))?;
+        let n = env.num_envs();
+        check_obs(&obs, &spec, n, "VecEnv::reset")?;
+        let norm = |d: usize| cfg.networks.normalize_obs.then(|| Normalizer::new(d, 5.0));
+        let replay = match (&spec.amp_obs, cfg.amp.replay_capacity) {
+            (Some(amp), c) if c > 0 => Some(ReplayBuffer::new(c, amp.dim())),
+            _ => None,
+        };
+        let state = RunState {
+            iteration: 0,
+            env_steps: 0,
+            rng,
+            obs,
+            actor_norm: norm(spec.actor_obs.dim()),
+            critic_norm: norm(spec.critic_obs.dim()),
+            replay,
+            episode_return: vec![0.0; n],
+            episode_length: vec![0; n],
+        };
+        Ok(Self { cfg, spec, env, expert, learner, state, composer, out_dir })
+    }
+
+    /// Assembles a runner from restored parts (used by checkpoint loading).
+    pub(crate) fn from_parts(
+        cfg: LearnConfig,
+        env: E,
+        expert: Option<Box<dyn ExpertSource>>,
+        learner: Learner,
+        state: RunState,
+        out_dir: Option<PathBuf>,
+    ) -> Result<Self, LearnError> {
+        let spec = env.spec();
+        let composer = RewardComposer::new(&cfg.reward, &spec)?;
+        Ok(Self { cfg, spec, env, expert, learner, state, composer, out_dir })
+    }
+
+    /// The env's declaration.
+    pub fn spec(&self) -> &EnvSpec {
+        &self.spec
+    }
+
+    /// The environment.
+    pub fn env(&self) -> &E {
+        &self.env
+    }
+
+    /// The environment, mutably (e.g. for evaluation).
+    pub fn env_mut(&mut self) -> &mut E {
+        &mut self.env
+    }
+
+    /// Output directory, if any.
+    pub fn out_dir(&self) -> Option<&Path> {
+        self.out_dir.as_deref()
+    }
+
+    /// Trains `iterations` more iterations; logs each and checkpoints every `save_every`
+    /// (and at the end) when an output directory is set. Returns the logs.
+    pub fn train(&mut self, iterations: usize) -> Result<Vec<IterationLog>, LearnError> {
+        let first = self.state.iteration;
+        let mut logger = match &self.out_dir {
+            Some(d) => Some(IterationLogger::open(d, first, first + iterations)?),
+            None => None,
+        };
+        let mut logs = Vec::with_capacity(iterations);
+        for _ in 0..iterations {
+            let log = self.iterate()?;
+            tracing::info!(
+                iteration = log.iteration,
+                reward = log.reward_total,
+                style = log.reward_style,
+                episode_return = log.episode_return,
+                kl = log.kl,
+                lr = log.learning_rate,
+                steps_per_s = log.env_steps_per_s,
+                "iteration"
+            );
+            if let Some(l) = &mut logger {
+                l.write(&log)?;
+            }
+            logs.push(log);
+            let it = self.state.iteration;
+            if let Some(dir) = self.out_dir.clone() {
+                let every = self.cfg.save_every;
+                if (every > 0 && it.is_multiple_of(every)) || it == first + iterations {
+                    self.save_checkpoint(&dir.join(format!("model_{it}.ckpt")))?;
+                }
+            }
+        }
+        if let Some(l) = &logger {
+            l.finish();
+        }
+        Ok(logs)
+    }
+
+    /// Normalised copies of the current observations (updating the normalizers when `update`).
+    fn normalized(&mut self, update: bool) -> (Matrix, Matrix) {
+        let (mut a, mut c) = (self.state.obs.actor.clone(), self.state.obs.critic.clone());
+        if let Some(nrm) = &mut self.state.actor_norm {
+            if update {
+                nrm.update(&a);
+            }
+            nrm.apply(&mut a);
+        }
+        if let Some(nrm) = &mut self.state.critic_norm {
+            if update {
+                nrm.update(&c);
+            }
+            nrm.apply(&mut c);
+        }
+        (a, c)
+    }
+
+    /// One iteration: rollout, advantages, update.
+    fn iterate(&mut self) -> Result<IterationLog, LearnError> {
+        let t0 = Instant::now();
+        let (batch, stats) = self.rollout()?;
+        let expert = self.expert.as_deref_mut();
+        let update = self.learner.update(
+            &self.cfg,
+            &batch,
+            expert,
+            self.state.replay.as_ref(),
+            &mut self.state.rng,
+        )?;
+        if let (Some(r), Some(amp)) = (&mut self.state.replay, &batch.amp) {
+            r.push(amp);
+        }
+        let wall = t0.elapsed().as_secs_f64().max(1e-9);
+        let steps = batch.len() as u64;
+        self.state.env_steps += steps;
+        let iteration = self.state.iteration;
+        self.state.iteration += 1;
+        let samples = batch.len().max(1) as f64;
+        let names = |v: &[f64], keys: Vec<&String>| {
+            keys.into_iter().cloned().zip(v.iter().map(|x| x / samples)).collect::<BTreeMap<_, _>>()
+        };
+        let std = self.learner.ac.effective_std();
+        Ok(IterationLog {
+            iteration,
+            env_steps: self.state.env_steps,
+            env_steps_per_s: steps as f64 / wall,
+            sim_share: stats.sim_seconds / wall,
+            learn_share: 1.0 - stats.sim_seconds / wall,
+            style_weight: self.cfg.reward.style.weight(iteration) as f64,
+            reward_total: stats.reward_total / samples,
+            reward_env: stats.reward_env / samples,
+            reward_style: stats.reward_style / samples,
+            episode_return: stats.finished_return / stats.episodes as f64,
+            episode_length: stats.finished_length / stats.episodes as f64,
+            episodes: stats.episodes,
+            reward_terms: names(&stats.terms, self.spec.reward_terms.iter().map(|t| &t.name).collect()),
+            info: names(&stats.info, self.spec.info_names.iter().collect()),
+            disc_logit_policy: stats.logit_policy / samples,
+            disc_logit_expert: update.disc.logit_expert,
+            disc_accuracy: update.disc.accuracy,
+            disc_loss: update.disc.loss,
+            grad_penalty: update.disc.penalty,
+            surrogate_loss: update.surrogate,
+            value_loss: update.value,
+            entropy: update.entropy,
+            l2c2_policy: update.l2c2_policy,
+            l2c2_value: update.l2c2_value,
+            kl: update.kl,
+            learning_rate: self.learner.lr as f64,
+            action_std: std.iter().map(|s| *s as f64).sum::<f64>() / std.len().max(1) as f64,
+            grad_norm: update.grad_norm,
+            nonfinite_env_values: stats.nonfinite,
+            skipped_steps: update.skipped_steps,
+        })
+    }
+
+    /// Collects `steps_per_env` steps from every env and prepares the PPO batch.
+    fn rollout(&mut self) -> Result<(RolloutBatch, RolloutStats), LearnError> {
+        let n = self.env.num_envs();
+        let t_len = self.cfg.steps_per_env;
+        let heads = self.learner.ac.heads();
+        let na = self.spec.action_dim;
+        let w_style = self.cfg.reward.style.weight(self.state.iteration);
+        let (a_env, a_style) = self.composer.channel_coefs(w_style);
+        let gamma = self.cfg.ppo.gamma;
+        let amp_dim = self.spec.amp_obs.as_ref().map(|s| s.dim());
+        let use_amp = self.learner.disc.is_some();
+        let mut st = RolloutStats {
+            terms: vec![0.0; self.spec.reward_terms.len()],
+            info: vec![0.0; self.spec.info_names.len()],
+            ..Default::default()
+        };
+        let mut actor_obs = Matrix::zeros((t_len + 1) * n, self.spec.actor_obs.dim());
+        let mut critic_obs = Matrix::zeros((t_len + 1) * n, self.spec.critic_obs.dim());
+        let mut actions = Matrix::zeros(t_len * n, na);
+        let mut means = Matrix::zeros(t_len * n, na);
+        let mut log_probs = Vec::with_capacity(t_len * n);
+        let mut values = Matrix::zeros(t_len * n, heads);
+        let mut rewards = Matrix::zeros(t_len * n, heads);
+        let mut not_done = vec![0.0f32; t_len * n];
+        let mut dones = vec![false; t_len * n];
+        let mut amp = match (use_amp, amp_dim) {
+            (true, Some(d)) => Some(Matrix::zeros(t_len * n, d)),
+            _ => None,
+        };
+        for t in 0..t_len {
+            let (ao, co) = self.normalized(true);
+            let s = self.learner.ac.sample(&ao, &mut self.state.rng)?;
+            let v = self.learner.ac.values(&co)?;
+            let ts = Instant::now();
+            let mut out = self.env.step(&s.actions).map_err(env_err("VecEnv::step"))?;
+            st.sim_seconds += ts.elapsed().as_secs_f64();
+            st.nonfinite += self.check_step(&mut out, n)?;
+            let (style, logits) = match (&self.learner.disc, &out.amp) {
+                (Some(d), Some(w)) => d.style_rewards(w)?,
+                _ => (vec![0.0; n], vec![0.0; n]),
+            };
+            let boot = self.bootstrap_values(&out, &v)?;
+            for e in 0..n {
+                let i = t * n + e;
+                let terms = out.rewards.row(e);
+                let r_env = self.composer.env_reward(terms);
+                let total = a_env * r_env + a_style * style[e];
+                let ch = rewards.row_mut(i);
+                if heads == 2 {
+                    ch[0] = r_env;
+                    ch[1] = style[e];
+                } else {
+                    ch[0] = total;
+                }
+                if let Some(b) = boot.get(&e) {
+                    ch.iter_mut().zip(b).for_each(|(r, v)| *r += gamma * v);
+                }
+                terms.iter().zip(&mut st.terms).for_each(|(r, s)| *s += *r as f64);
+                out.info.row(e).iter().zip(&mut st.info).for_each(|(r, s)| *s += *r as f64);
+                st.reward_total += total as f64;
+                st.reward_env += r_env as f64;
+                st.reward_style += style[e] as f64;
+                st.logit_policy += logits[e] as f64;
+                self.state.episode_return[e] += total;
+                self.state.episode_length[e] += 1;
+                dones[i] = out.dones[e];
+                not_done[i] = if out.dones[e] { 0.0 } else { 1.0 };
+                if out.dones[e] {
+                    st.episodes += 1;
+                    st.finished_return += self.state.episode_return[e] as f64;
+                    st.finished_length += self.state.episode_length[e] as f64;
+                    self.state.episode_return[e] = 0.0;
+                    self.state.episode_length[e] = 0;
+                }
+            }
+            let rows = t * n..(t + 1) * n;
+            copy_rows(&mut actor_obs, t * n, &ao);
+            copy_rows(&mut critic_obs, t * n, &co);
+            copy_rows(&mut actions, t * n, &s.actions);
+            copy_rows(&mut means, t * n, &s.means);
+            copy_rows(&mut values, t * n, &v);
+            log_probs.extend_from_slice(&s.log_probs);
+            if let (Some(buf), Some(w)) = (&mut amp, &out.amp) {
+                copy_rows(buf, rows.start, w);
+            }
+            self.state.obs = out.obs;
+        }
+        let (ao, co) = self.normalized(false);
+        let last_values = self.learner.ac.values(&co)?;
+        copy_rows(&mut actor_obs, t_len * n, &ao);
+        copy_rows(&mut critic_obs, t_len * n, &co);
+        let mut returns = Matrix::zeros(t_len * n, heads);
+        let mut advantages = vec![0.0f32; t_len * n];
+        for h in 0..heads {
+            let col = |m: &Matrix| m.data.iter().skip(h).step_by(heads).copied().collect::<Vec<f32>>();
+            let g =
+                gae(&col(&rewards), &col(&values), &col(&last_values), &dones, n, gamma, self.cfg.ppo.lambda);
+            let coef = if heads == 2 { [a_env, a_style][h] } else { 1.0 };
+            for (i, (adv, ret)) in advantages.iter_mut().zip(&g.returns).enumerate() {
+                returns.data[i * heads + h] = *ret;
+                *adv += coef * g.advantages[i];
+            }
+        }
+        if self.cfg.ppo.normalize_advantages {
+            normalize(&mut advantages);
+        }
+        let batch = RolloutBatch {
+            num_envs: n,
+            actor_obs,
+            critic_obs,
+            not_done,
+            actions,
+            means,
+            std: self.learner.ac.effective_std(),
+            log_probs,
+            values,
+            returns,
+            advantages,
+            amp,
+        };
+        Ok((batch, st))
+    }
+
+    /// Values per head used to bootstrap the time-outs of this step, by env index.
+    fn bootstrap_values(
+        &self,
+        out: &StepOut,
+        current: &Matrix,
+    ) -> Result<BTreeMap<usize, Vec<f32>>, LearnError> {
+        let heads = current.cols;
+        let timed_out: Vec<usize> = (0..out.timeouts.len()).filter(|&e| out.timeouts[e]).collect();
+        if timed_out.is_empty() {
+            return Ok(BTreeMap::new());
+        }
+        match self.cfg.ppo.bootstrap {
+            Bootstrap::CurrentValue => Ok(timed_out.iter().map(|&e| (e, current.row(e).to_vec())).collect()),
+            Bootstrap::TerminalObs => {
+                let dim = self.spec.critic_obs.dim();
+                let mut m = Matrix::zeros(timed_out.len(), dim);
+                for (k, &e) in timed_out.iter().enumerate() {
+                    let obs = out
+                        .terminal_critic_obs
+                        .iter()
+                        .find(|(i, _)| *i == e)
+                        .map(|(_, o)| o)
+                        .ok_or_else(|| {
+                            LearnError::Env(format!(
+                                "VecEnv::step: env {e} timed out but no terminal critic observation was given"
+                            ))
+                        })?;
+                    if obs.len() != dim {
+                        return Err(LearnError::Shape {
+                            what: format!("terminal critic obs of env {e}"),
+                            expected: format!("{dim} values"),
+                            got: format!("{}", obs.len()),
+                        });
+                    }
+                    m.row_mut(k).copy_from_slice(obs);
+                }
+                if let Some(nrm) = &self.state.critic_norm {
+                    nrm.apply(&mut m);
+                }
+                let v = self.learner.ac.values(&m)?;
+                Ok(timed_out
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &e)| (e, v.data[k * heads..(k + 1) * heads].to_vec()))
+                    .collect())
+            }
+        }
+    }
+
+    /// Checks the shapes of a step and replaces non-finite values by 0; returns how many.
+    fn check_step(&self, out: &mut StepOut, n: usize) -> Result<u64, LearnError> {
+        check_obs(&out.obs, &self.spec, n, "VecEnv::step")?;
+        let what = "VecEnv::step";
+        out.rewards.expect_cols(self.spec.reward_terms.len(), &format!("{what} rewards"))?;
+        out.info.expect_cols(self.spec.info_names.len(), &format!("{what} info"))?;
+        if out.rewards.rows != n || out.dones.len() != n || out.timeouts.len() != n || out.info.rows != n {
+            return Err(LearnError::Shape {
+                what: format!("{what} rewards/dones/timeouts/info"),
+                expected: format!("{n} rows each"),
+                got: format!(
+                    "{} / {} / {} / {}",
+                    out.rewards.rows,
+                    out.dones.len(),
+                    out.timeouts.len(),
+                    out.info.rows
+                ),
+            });
+        }
+        if let Some(a) = &out.amp {
+            a.expect_cols(self.spec.amp_obs.as_ref().map_or(0, |s| s.dim()), &format!("{what} AMP windows"))?;
+        }
+        let mut bad = 0u64;
+        let mut fix = |m: &mut Matrix| {
+            for v in m.data.iter_mut().filter(|v| !v.is_finite()) {
+                *v = 0.0;
+                bad += 1;
+            }
+        };
+        fix(&mut out.obs.actor);
+        fix(&mut out.obs.critic);
+        fix(&mut out.rewards);
+        if let Some(a) = &mut out.amp {
+            fix(a);
+        }
+        if bad > 0 {
+            tracing::warn!(bad, "non-finite values from the env replaced by 0");
+        }
+        Ok(bad)
+    }
+}
+
+fn check_obs(obs: &Observations, spec: &EnvSpec, n: usize, what: &str) -> Result<(), LearnError> {
+    obs.actor.expect_cols(spec.actor_obs.dim(), &format!("{what} actor observations"))?;
+    obs.critic.expect_cols(spec.critic_obs.dim(), &format!("{what} critic observations"))?;
+    if obs.actor.rows != n || obs.critic.rows != n {
+        return Err(LearnError::Shape {
+            what: format!("{what} observations"),
+            expected: format!("{n} rows"),
+            got: format!("{} / {}", obs.actor.rows, obs.critic.rows),
+        });
+    }
+    Ok(())
+}
+
+fn copy_rows(dst: &mut Matrix, first_row: usize, src: &Matrix) {
+    let c = dst.cols;
+    dst.data[first_row * c..(first_row + src.rows) * c].copy_from_slice(&src.data);
+}

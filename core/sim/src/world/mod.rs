@@ -1,0 +1,359 @@
+//! One simulated environment: the G1 multibody, the ground and scene boxes in a rapier world,
+//! stepped with the release's explicit PD law.
+//!
+//! A [`World`] is `Send` and owns everything it needs, so a batch can step many of them in
+//! parallel. It never panics on bad states: non-finite or absurd states are detected before each
+//! substep and reported as a [`BlowUp`]; a panic inside rapier is caught and the world rebuilt.
+
+mod build;
+mod health;
+mod io;
+mod objects;
+mod state;
+
+pub use health::{BlowUp, StepHealth};
+pub use io::{ShapeInstance, ShapeKind};
+pub use objects::ObjectId;
+pub use state::{ObjectState, RobotState, RobotStateWrite};
+
+use crate::actuation::{DelayBuffer, PdGains};
+use crate::config::SimConfig;
+use crate::convert::{pose_rp, vec_na, vec_rp};
+use crate::error::{Result, SimError};
+use crate::model::{DefaultPose, G1Model, JointArray, Link, NUM_JOINTS};
+use crate::randomization::EpisodeParams;
+use build::RobotHandles;
+use objects::SceneObject;
+use physhsi_math::{Quat, Vec3};
+use rapier3d::prelude::*;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::Arc;
+
+/// One environment.
+pub struct World {
+    model: Arc<G1Model>,
+    cfg: SimConfig,
+    physics: PhysicsWorld,
+    robot: RobotHandles,
+    ground: ColliderHandle,
+    objects: Vec<SceneObject>,
+    gains: PdGains,
+    params: EpisodeParams,
+    delay: DelayBuffer,
+    tau: JointArray,
+    tau_raw: JointArray,
+    max_abs_tau: JointArray,
+    blown: Option<BlowUp>,
+}
+
+impl World {
+    /// A world with the robot standing at the default pose, pelvis at
+    /// `(0, 0, default_root_height)`, and nominal episode parameters.
+    pub fn new(model: Arc<G1Model>, cfg: &SimConfig) -> Result<World> {
+        cfg.validate()?;
+        let q_default = model.default_pose(DefaultPose::Standing);
+        let gains = PdGains { kp: model.kp(), kd: model.kd(), effort: model.effort_limits(), q_default };
+        let (physics, robot, ground) = Self::fresh_physics(&model, cfg);
+        let mut world = World {
+            delay: DelayBuffer::new(cfg.delay_buffer_len, [0.0; NUM_JOINTS]),
+            model,
+            cfg: cfg.clone(),
+            physics,
+            robot,
+            ground,
+            objects: Vec::new(),
+            gains,
+            params: EpisodeParams::default(),
+            tau: [0.0; NUM_JOINTS],
+            tau_raw: [0.0; NUM_JOINTS],
+            max_abs_tau: [0.0; NUM_JOINTS],
+            blown: None,
+        };
+        world.reset_delay_buffer();
+        Ok(world)
+    }
+
+    fn fresh_physics(model: &G1Model, cfg: &SimConfig) -> (PhysicsWorld, RobotHandles, ColliderHandle) {
+        let mut physics = build::empty_world(cfg);
+        let ground = build::add_ground(&mut physics, cfg);
+        let root = pose_rp(&Vec3::new(0.0, 0.0, cfg.default_root_height), &Quat::identity());
+        let robot =
+            build::add_robot(&mut physics, model, cfg, root, &model.default_pose(DefaultPose::Standing));
+        (physics, robot, ground)
+    }
+
+    /// The shared model.
+    pub fn model(&self) -> &Arc<G1Model> {
+        &self.model
+    }
+
+    /// The world's settings.
+    pub fn config(&self) -> &SimConfig {
+        &self.cfg
+    }
+
+    /// The current episode parameters.
+    pub fn episode_params(&self) -> &EpisodeParams {
+        &self.params
+    }
+
+    /// The reason this world stopped, if it blew up since its last reset.
+    pub fn blown_up(&self) -> Option<BlowUp> {
+        self.blown
+    }
+
+    /// Fixes the pelvis in place (`true`, e.g. to test actuation in the air) or frees it again.
+    /// Joint positions and velocities are kept; a freed pelvis starts at rest.
+    pub fn set_root_fixed(&mut self, fixed: bool) {
+        let (_, qd) = self.joint_state();
+        let root = self.robot.bodies[0];
+        let body_type = if fixed { RigidBodyType::Fixed } else { RigidBodyType::Dynamic };
+        self.physics.bodies[root].set_body_type(body_type, true);
+        if let Some(mb) = self.physics.multibody_joints.get_multibody_mut(self.robot.multibody) {
+            mb.forward_kinematics(&self.physics.bodies, true);
+            for j in 0..NUM_JOINTS {
+                if let Some(link) = mb.link(self.robot.link_ids[j + 1]) {
+                    self.robot.dofs[j] = link.assembly_id();
+                }
+            }
+            let mut vel = mb.generalized_velocity_mut();
+            vel.fill(0.0);
+            for j in 0..NUM_JOINTS {
+                vel[self.robot.dofs[j]] = qd[j];
+            }
+        }
+        self.robot.root_fixed = fixed;
+    }
+
+    /// Sets the PD target pose (q_default of the law): the standing pose by default, the seated
+    /// pose for the standup task.
+    pub fn set_default_pose(&mut self, pose: &JointArray) {
+        self.gains.q_default = *pose;
+    }
+
+    /// The PD target pose for a zero action.
+    pub fn default_pose(&self) -> &JointArray {
+        &self.gains.q_default
+    }
+
+    /// Applies one episode's physical parameters (call at reset). Errors name the bad field.
+    pub fn set_episode_params(&mut self, params: &EpisodeParams) -> Result<()> {
+        let arrays = [
+            ("EpisodeParams.kp_factor", &params.kp_factor),
+            ("EpisodeParams.kd_factor", &params.kd_factor),
+            ("EpisodeParams.motor_strength", &params.motor_strength),
+            ("EpisodeParams.actuation_offset", &params.actuation_offset),
+        ];
+        for (what, a) in arrays {
+            if let Some(i) = a.iter().position(|v| !v.is_finite()) {
+                return Err(SimError::input(what, format!("joint {i} is {}", a[i])));
+            }
+        }
+        if params.action_delay >= self.delay.len() {
+            return Err(SimError::input(
+                "EpisodeParams.action_delay",
+                format!(
+                    "{} substeps, but the delay buffer holds {} (delay must be < that)",
+                    params.action_delay,
+                    self.delay.len()
+                ),
+            ));
+        }
+        if !(params.friction.is_finite() && params.friction >= 0.0) {
+            return Err(SimError::input(
+                "EpisodeParams.friction",
+                format!("{} (expected a finite value ≥ 0)", params.friction),
+            ));
+        }
+        let torso = self.model.link_frames[Link::Torso as usize].0;
+        let base = self.model.body_mass(torso);
+        let mass = base.mass() + params.payload_kg;
+        if !(mass.is_finite() && mass > 0.1 * base.mass() && params.com_shift.iter().all(|v| v.is_finite())) {
+            return Err(SimError::input(
+                "EpisodeParams.payload_kg/com_shift",
+                format!(
+                    "payload {} kg, CoM shift {:?}: the torso ({} kg) must keep a finite mass above 10 %",
+                    params.payload_kg,
+                    params.com_shift,
+                    base.mass()
+                ),
+            ));
+        }
+        for (h, _) in &self.robot.colliders {
+            if let Some(c) = self.physics.colliders.get_mut(*h) {
+                c.set_friction(params.friction);
+            }
+        }
+        let shifted = MassProperties::with_principal_inertia_frame(
+            base.local_com + vec_rp(&params.com_shift),
+            mass,
+            base.principal_inertia(),
+            base.principal_inertia_local_frame,
+        );
+        if let Some(rb) = self.physics.bodies.get_mut(self.robot.bodies[torso]) {
+            rb.set_additional_mass_properties(shifted, false);
+        }
+        self.params = params.clone();
+        Ok(())
+    }
+
+    /// Fills the delay buffer with the current pose (q − q_default), so a zero-delay or delayed
+    /// target holds the robot where it is until new actions arrive (release behaviour at reset).
+    pub fn reset_delay_buffer(&mut self) {
+        let (q, _) = self.joint_state();
+        let fill = std::array::from_fn(|i| q[i] - self.gains.q_default[i]);
+        self.delay.fill(fill);
+    }
+
+    /// One control step: `decimation` substeps with the PD torque recomputed on each from the
+    /// delayed scaled action `action_scale · action`.
+    pub fn step(&mut self, action: &JointArray) -> StepHealth {
+        if let Some(b) = self.blown {
+            return StepHealth::BlownUp(b);
+        }
+        if let Some(i) = action.iter().position(|a| !a.is_finite()) {
+            tracing::warn!(joint = i, value = action[i], "non-finite action");
+            return self.mark(BlowUp::NonFinite);
+        }
+        let scaled: JointArray = std::array::from_fn(|i| self.cfg.action_scale * action[i]);
+        self.max_abs_tau = [0.0; NUM_JOINTS];
+        for _ in 0..self.cfg.decimation {
+            if let Some(b) = self.check_before_substep() {
+                return self.mark(b);
+            }
+            self.delay.push(scaled);
+            let target = *self.delay.delayed(self.params.action_delay);
+            let (q, qd) = self.joint_state();
+            let mut tau = [0.0; NUM_JOINTS];
+            let mut tau_raw = [0.0; NUM_JOINTS];
+            self.gains.torques(&self.params, &target, &q, &qd, &mut tau, &mut tau_raw);
+            self.tau_raw = tau_raw;
+            self.apply_torques(&tau);
+            for (m, t) in self.max_abs_tau.iter_mut().zip(&tau) {
+                *m = m.max(t.abs());
+            }
+            self.tau = tau;
+            let physics = &mut self.physics;
+            if catch_unwind(AssertUnwindSafe(|| physics.step())).is_err() {
+                self.rebuild();
+                return self.mark(BlowUp::EnginePanic);
+            }
+            if !self.physics.quarantine().is_empty() {
+                return self.mark(BlowUp::NonFinite);
+            }
+        }
+        if let Some(b) = self.check_before_substep().or_else(|| self.deepest_penetration()) {
+            return self.mark(b);
+        }
+        StepHealth::Ok
+    }
+
+    fn mark(&mut self, b: BlowUp) -> StepHealth {
+        self.blown = Some(b);
+        StepHealth::BlownUp(b)
+    }
+
+    fn check_before_substep(&self) -> Option<BlowUp> {
+        let (q, qd) = self.joint_state();
+        let root = &self.physics.bodies[self.robot.bodies[0]];
+        health::check_state(
+            &self.cfg.blow_up,
+            &q,
+            &qd,
+            vec_na(root.position().translation),
+            vec_na(root.linvel()),
+            vec_na(root.angvel()),
+        )
+    }
+
+    fn deepest_penetration(&self) -> Option<BlowUp> {
+        let mut depth = 0.0f32;
+        for pair in self.physics.narrow_phase.contact_pairs() {
+            if let Some((_, c)) = pair.find_deepest_contact() {
+                depth = depth.max(-c.dist);
+            }
+        }
+        (depth > self.cfg.blow_up.max_penetration).then_some(BlowUp::DeepPenetration { depth })
+    }
+
+    fn multibody(&self) -> &Multibody {
+        &self.physics.multibody_joints[self.robot.multibody]
+    }
+
+    /// Joint positions and velocities in `joint_id.txt` order.
+    pub(crate) fn joint_state(&self) -> (JointArray, JointArray) {
+        let mb = self.multibody();
+        let vel = mb.generalized_velocity();
+        let mut q = [0.0; NUM_JOINTS];
+        let mut qd = [0.0; NUM_JOINTS];
+        for j in 0..NUM_JOINTS {
+            if let Some(link) = mb.link(self.robot.link_ids[j + 1]) {
+                q[j] = link.joint().coords()[3];
+            }
+            qd[j] = vel[self.robot.dofs[j]];
+        }
+        (q, qd)
+    }
+
+    /// Applies τ about each joint axis: +τ·axis on the child body, −τ·axis on the parent.
+    fn apply_torques(&mut self, tau: &JointArray) {
+        for h in &self.robot.bodies {
+            if let Some(rb) = self.physics.bodies.get_mut(*h) {
+                rb.reset_torques(false);
+            }
+        }
+        for (j, joint) in self.model.tree.joints.iter().enumerate() {
+            let child = self.robot.bodies[joint.child_body];
+            let parent = self.robot.bodies[joint.parent_body];
+            let axis = self.physics.bodies[child].position().rotation * joint.axis;
+            let torque = axis * tau[j];
+            self.physics.bodies[child].add_torque(torque, false);
+            self.physics.bodies[parent].add_torque(-torque, false);
+        }
+    }
+
+    /// Rebuilds the rapier state from scratch (after an engine panic): robot at the default
+    /// pose, every scene object re-created with the same id at its creation pose.
+    fn rebuild(&mut self) {
+        let (physics, robot, ground) = Self::fresh_physics(&self.model, &self.cfg);
+        self.physics = physics;
+        self.robot = robot;
+        self.ground = ground;
+        let specs: Vec<_> = self.objects.drain(..).map(|o| o.spec).collect();
+        for spec in specs {
+            self.insert_object(spec);
+        }
+        let params = self.params.clone();
+        // The parameters were valid when set, so re-applying them cannot fail.
+        if let Err(e) = self.set_episode_params(&params) {
+            tracing::error!("re-applying episode parameters after rebuild: {e}");
+        }
+    }
+
+    /// Puts the robot back to the default state (standing pose, pelvis at the default height,
+    /// zero velocity), refills the delay buffer and clears the blow-up flag. Scene objects and
+    /// episode parameters are kept.
+    pub fn reset_to_default(&mut self) {
+        if matches!(self.blown, Some(BlowUp::NonFinite | BlowUp::EnginePanic)) {
+            self.rebuild();
+        }
+        let state = RobotStateWrite {
+            root_pos: Vec3::new(0.0, 0.0, self.cfg.default_root_height),
+            root_rot: Quat::identity(),
+            lin_vel: Vec3::zeros(),
+            ang_vel: Vec3::zeros(),
+            q: self.gains.q_default,
+            qd: [0.0; NUM_JOINTS],
+        };
+        if self.write_robot_state(&state).is_err() {
+            // The default state is finite by construction; a failure means the rapier state is
+            // corrupt, so start over.
+            self.rebuild();
+        }
+        self.blown = None;
+        self.tau = [0.0; NUM_JOINTS];
+        self.tau_raw = [0.0; NUM_JOINTS];
+        self.max_abs_tau = [0.0; NUM_JOINTS];
+        self.reset_delay_buffer();
+    }
+}

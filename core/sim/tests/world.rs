@@ -1,0 +1,277 @@
+//! World behaviour: state write/read, forward kinematics after a write, blow-up containment,
+//! scene objects, self-collision at the default poses, domain-randomization sampling.
+
+use physhsi_math::{Quat, Vec3};
+use physhsi_sim::*;
+use rand::SeedableRng;
+use std::sync::Arc;
+
+fn model() -> Option<Arc<G1Model>> {
+    let assets = physhsi_assets::for_test(module_path!())?;
+    Some(G1Model::load(&assets, &ModelOptions::default()).unwrap())
+}
+
+fn written_state(m: &G1Model) -> RobotStateWrite {
+    let mut q = m.default_pose(DefaultPose::Standing);
+    q[0] -= 0.4;
+    q[3] += 0.5;
+    q[18] -= 0.3;
+    let mut qd = [0.0; NUM_JOINTS];
+    qd[3] = 1.5;
+    qd[15] = -2.0;
+    RobotStateWrite {
+        root_pos: Vec3::new(1.0, -2.0, 0.9),
+        root_rot: Quat::from_euler_angles(0.1, -0.05, 0.7),
+        lin_vel: Vec3::new(0.3, -0.2, 0.1),
+        ang_vel: Vec3::new(0.0, 0.2, -0.4),
+        q,
+        qd,
+    }
+}
+
+#[test]
+fn written_state_reads_back_and_refreshes_link_poses() {
+    let Some(m) = model() else { return };
+    let mut w = World::new(m.clone(), &SimConfig::default()).unwrap();
+    let s = written_state(&m);
+    w.write_robot_state(&s).unwrap();
+    w.reset_delay_buffer();
+    let r = w.robot();
+    assert!((r.root_pos - s.root_pos).norm() < 1e-5);
+    assert!(r.root_rot.angle_to(&s.root_rot) < 1e-5);
+    assert!((r.lin_vel_world - s.lin_vel).norm() < 1e-4, "{:?}", r.lin_vel_world);
+    assert!((r.ang_vel_world - s.ang_vel).norm() < 1e-5);
+    assert!((r.ang_vel_base - s.root_rot.inverse() * s.ang_vel).norm() < 1e-5);
+    assert!((r.projected_gravity - s.root_rot.inverse() * Vec3::new(0.0, 0.0, -1.0)).norm() < 1e-6);
+    for i in 0..NUM_JOINTS {
+        assert!((r.q[i] - s.q[i]).abs() < 1e-5, "q[{i}]");
+        assert!((r.qd[i] - s.qd[i]).abs() < 1e-5, "qd[{i}]");
+    }
+    // Forward kinematics refreshed: every named link sits where the URDF chain puts it.
+    for link in Link::ALL {
+        let (p, rot) = w.link_pose(link);
+        let (lp, lr) = m.link_pose_in_pelvis(link, &s.q);
+        let (ep, er) = (s.root_pos + s.root_rot * lp, s.root_rot * lr);
+        assert!((p - ep).norm() < 1e-5, "{link:?}: {p:?} vs {ep:?}");
+        assert!(rot.angle_to(&er) < 1e-4, "{link:?}");
+    }
+    // The next steps are calm (the release's pitfall: a stale pose would explode here).
+    for _ in 0..5 {
+        assert!(w.step(&[0.0; NUM_JOINTS]).is_ok());
+    }
+    let r = w.robot();
+    assert!(r.qd.iter().all(|v| v.abs() < 20.0), "{:?}", r.qd);
+}
+
+#[test]
+fn absurd_states_are_reported_not_panicked_and_reset() {
+    let Some(m) = model() else { return };
+    let mut w = World::new(m.clone(), &SimConfig::default()).unwrap();
+    let mut s = written_state(&m);
+    s.qd[7] = 1.0e4;
+    w.write_robot_state(&s).unwrap();
+    assert_eq!(
+        w.step(&[0.0; NUM_JOINTS]),
+        StepHealth::BlownUp(BlowUp::JointVelocity { joint: 7, value: 1.0e4 })
+    );
+    assert!(!w.step(&[0.0; NUM_JOINTS]).is_ok(), "a blown-up world stays stopped until reset");
+    w.reset_to_default();
+    assert!(w.step(&[0.0; NUM_JOINTS]).is_ok());
+
+    let mut s = written_state(&m);
+    s.lin_vel = Vec3::new(500.0, 0.0, 0.0);
+    w.write_robot_state(&s).unwrap();
+    assert!(matches!(w.step(&[0.0; NUM_JOINTS]), StepHealth::BlownUp(BlowUp::RootVelocity { .. })));
+    w.reset_to_default();
+
+    let mut s = written_state(&m);
+    s.q[2] = f32::NAN;
+    let e = w.write_robot_state(&s).unwrap_err().to_string();
+    assert!(e.contains("RobotStateWrite.q") && e.contains("component 2"), "{e}");
+    let mut a = [0.0; NUM_JOINTS];
+    a[5] = f32::INFINITY;
+    assert_eq!(w.step(&a), StepHealth::BlownUp(BlowUp::NonFinite));
+    w.reset_to_default();
+
+    // Deep penetration: the pelvis written 0.3 m into the ground.
+    let mut s = written_state(&m);
+    s.root_pos.z = 0.2;
+    s.lin_vel = Vec3::zeros();
+    s.ang_vel = Vec3::zeros();
+    s.qd = [0.0; NUM_JOINTS];
+    w.write_robot_state(&s).unwrap();
+    let h = w.step(&[0.0; NUM_JOINTS]);
+    assert!(!h.is_ok(), "{h:?}");
+    w.reset_to_default();
+    assert!(w.step(&[0.0; NUM_JOINTS]).is_ok());
+    assert!((w.robot().root_pos.z - 0.8).abs() < 0.05);
+}
+
+#[test]
+fn hidden_objects_do_not_collide() {
+    let Some(m) = model() else { return };
+    let mut w = World::new(m, &SimConfig::default()).unwrap();
+    let plat = w
+        .add_static_box("platform", Vec3::new(0.3, 0.3, 0.01), Vec3::new(3.0, 0.0, 0.5), Quat::identity())
+        .unwrap();
+    let b = w
+        .add_dynamic_box("box", Vec3::new(0.1, 0.1, 0.1), 100.0, Vec3::new(3.0, 0.0, 0.7), Quat::identity())
+        .unwrap();
+    w.set_object_enabled(plat, false).unwrap();
+    for _ in 0..25 {
+        w.step(&[0.0; NUM_JOINTS]);
+    }
+    let fell = w.object_state(b).unwrap().pos.z;
+    assert!(fell < 0.4, "box fell through the hidden platform to {fell}");
+    assert!(!w.object_state(plat).unwrap().enabled);
+    w.set_object_enabled(plat, true).unwrap();
+    w.set_object_pose(b, Vec3::new(3.0, 0.0, 0.65), Quat::identity(), Vec3::zeros(), Vec3::zeros()).unwrap();
+    for _ in 0..25 {
+        w.step(&[0.0; NUM_JOINTS]);
+    }
+    let rest = w.object_state(b).unwrap().pos.z;
+    assert!((rest - 0.61).abs() < 0.01, "box rests on the shown platform at {rest}");
+    let e = w.object_state(ObjectId(9)).unwrap_err().to_string();
+    assert!(e.contains("9") && e.contains("2 objects"), "{e}");
+    assert!(w.add_static_box("bad", Vec3::new(0.1, -0.1, 0.1), Vec3::zeros(), Quat::identity()).is_err());
+}
+
+#[test]
+fn default_poses_have_no_self_contact() {
+    let Some(m) = model() else { return };
+    for pose in [DefaultPose::Standing, DefaultPose::Seated] {
+        let mut w = World::new(m.clone(), &SimConfig::default()).unwrap();
+        let q = m.default_pose(pose);
+        w.set_default_pose(&q);
+        w.write_robot_state(&RobotStateWrite {
+            root_pos: Vec3::new(0.0, 0.0, 1.5),
+            root_rot: Quat::identity(),
+            lin_vel: Vec3::zeros(),
+            ang_vel: Vec3::zeros(),
+            q,
+            qd: [0.0; NUM_JOINTS],
+        })
+        .unwrap();
+        w.set_root_fixed(true);
+        w.reset_delay_buffer();
+        assert!(w.step(&[0.0; NUM_JOINTS]).is_ok());
+        assert_eq!(w.self_contacts(), vec![], "{pose:?}");
+    }
+}
+
+#[test]
+fn episode_params_are_seeded_bounded_and_applied() {
+    let Some(m) = model() else { return };
+    let paper = DomainRandomization::for_profile(Profile::Paper);
+    let official = DomainRandomization::for_profile(Profile::Official);
+    let draw =
+        |dr: &DomainRandomization, seed| dr.sample(&m, &mut rand_chacha::ChaCha8Rng::seed_from_u64(seed));
+    assert_eq!(draw(&paper, 3), draw(&paper, 3));
+    assert_ne!(draw(&paper, 3), draw(&paper, 4));
+    let kp = m.kp();
+    let effort = m.effort_limits();
+    for seed in 0..20 {
+        let p = draw(&paper, seed);
+        let o = draw(&official, seed);
+        for i in 0..NUM_JOINTS {
+            assert!((0.85..=1.15).contains(&p.kp_factor[i]) && (0.9..=1.1).contains(&o.kd_factor[i]));
+            // paper: a ±0.05 rad target offset expressed as torque kp·Kp_f·δ·strength
+            let delta = p.actuation_offset[i] / (kp[i] * p.kp_factor[i] * p.motor_strength[i]);
+            assert!(delta.abs() <= 0.05 + 1e-6, "{delta}");
+            // release: a torque bias of at most 5 % of the effort limit
+            assert!(o.actuation_offset[i].abs() <= 0.05 * effort[i] + 1e-6);
+        }
+        assert!(p.action_delay <= 4 && (-2.0..=2.0).contains(&p.payload_kg));
+        assert_eq!(o.payload_kg, 0.0, "the release loses its payload");
+        assert!((0.1..=1.5).contains(&o.friction) && p.friction == 1.0);
+        assert!(p.com_shift.iter().all(|v| v.abs() <= 0.05));
+    }
+    let mut w = World::new(m.clone(), &SimConfig::default()).unwrap();
+    w.set_episode_params(&draw(&paper, 1)).unwrap();
+    let mut bad = draw(&paper, 1);
+    bad.action_delay = 5;
+    let e = w.set_episode_params(&bad).unwrap_err().to_string();
+    assert!(e.contains("action_delay") && e.contains("5"), "{e}");
+}
+
+/// The actuation offset acts as specified: with a +2 N·m bias on the left elbow (pelvis fixed),
+/// the elbow's steady torque rises by exactly the bias.
+#[test]
+fn actuation_offset_shifts_the_applied_torque() {
+    let Some(m) = model() else { return };
+    let run = |offset: f32| {
+        let mut w = World::new(m.clone(), &SimConfig::default()).unwrap();
+        w.set_root_fixed(true);
+        let mut p = EpisodeParams::default();
+        p.actuation_offset[18] = offset;
+        w.set_episode_params(&p).unwrap();
+        for _ in 0..100 {
+            w.step(&[0.0; NUM_JOINTS]);
+        }
+        let r = w.robot();
+        (r.q[18], r.tau[18])
+    };
+    let (q0, t0) = run(0.0);
+    let (q1, t1) = run(2.0);
+    // τ = kp·(q_d − q) + offset: the elbow moves until gravity balances the same total torque,
+    // so the PD part drops by ≈ the offset and q rises by ≈ offset/kp = 0.02 rad.
+    assert!(((q1 - q0) - 2.0 / 100.0).abs() < 0.004, "Δq = {}", q1 - q0);
+    assert!((t1 - t0).abs() < 0.3, "total torque {t0} vs {t1}");
+}
+
+/// The collision-model picture renders (a PNG with content); the `#[ignore]`d twin below writes
+/// `docs/collision_model.png`.
+#[test]
+fn collision_picture_renders() {
+    let Some(m) = model() else { return };
+    let w = World::new(m, &SimConfig::default()).unwrap();
+    let shapes = w.collision_shapes();
+    assert_eq!(shapes.iter().filter(|s| s.name.starts_with("robot/")).count(), w.model().colliders().len());
+    let dir = std::env::temp_dir().join(format!("physhsi-sim-picture-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("collision.png");
+    physhsi_sim::picture::draw_collision_model(&shapes, &path, "G1 collision model").unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    assert_eq!(&bytes[1..4], b"PNG");
+    assert!(bytes.len() > 10_000, "{} bytes", bytes.len());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Regenerates `docs/collision_model.png`:
+/// `cargo test -p physhsi-sim --test world -- --ignored write_collision_picture`.
+#[test]
+#[ignore = "writes docs/collision_model.png; run by hand after changing the collision model"]
+fn write_collision_picture() {
+    let Some(m) = model() else { return };
+    let w = World::new(m, &SimConfig::default()).unwrap();
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/collision_model.png");
+    physhsi_sim::picture::draw_collision_model(
+        &w.collision_shapes(),
+        &path,
+        "G1 collision boxes, standing default pose",
+    )
+    .unwrap();
+}
+
+/// The action delay counts physics substeps (spec §1.2): with delay 4 the whole first control
+/// step (4 substeps) still uses the reset fill, which holds the pose; with delay 3 the last
+/// substep already sees the new action. Left elbow, action 1.0 = +0.25 rad, kp 100 → 25 N·m
+/// (its effort limit).
+#[test]
+fn action_delay_is_counted_in_substeps() {
+    let Some(m) = model() else { return };
+    let first_step_tau = |delay: usize| {
+        let mut w = World::new(m.clone(), &SimConfig::default()).unwrap();
+        w.set_root_fixed(true);
+        w.set_episode_params(&EpisodeParams { action_delay: delay, ..EpisodeParams::default() }).unwrap();
+        w.reset_delay_buffer();
+        let mut a = [0.0; NUM_JOINTS];
+        a[18] = 1.0;
+        assert!(w.step(&a).is_ok());
+        w.robot().max_abs_tau[18]
+    };
+    let held = first_step_tau(4);
+    let commanded = first_step_tau(3);
+    assert!(held < 3.0, "delay 4: elbow torque {held} N·m should only hold the pose");
+    assert!((commanded - 25.0).abs() < 0.5, "delay 3: elbow torque {commanded} N·m");
+}

@@ -1,0 +1,138 @@
+//! `physhsi run <task> --mode …` and `physhsi config <task>`.
+
+use crate::config::parse_set;
+use crate::profile::Profile;
+use crate::run::RunSettings;
+use crate::run::train::{RecordPlan, TrainPlan, latest_checkpoint, train};
+use crate::task::find_task;
+use clap::{Args, ValueEnum};
+use physhsi_assets::Assets;
+use std::path::PathBuf;
+
+/// What to do with the task.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Mode {
+    /// Train a policy with AMP + PPO.
+    Train,
+    /// Evaluate a checkpoint with the paper's success protocol.
+    Eval,
+    /// Run a checkpoint on the robot interface at 50 Hz.
+    Deploy,
+}
+
+/// Settings shared by every command that builds a task's configuration.
+#[derive(Debug, Clone, Args)]
+pub struct ConfigSource {
+    /// The registered task name (see `physhsi list`).
+    pub task: String,
+    /// Profile the defaults come from (a config file's `profile` key and `--set profile=` win).
+    #[arg(long, value_enum, default_value_t = Profile::Paper)]
+    pub profile: Profile,
+    /// TOML config file layered over the profile defaults.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Override one key: `--set learn.ppo.learning_rate=3e-4` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
+}
+
+/// `physhsi config <task>`.
+#[derive(Debug, Clone, Args)]
+pub struct ConfigArgs {
+    /// Task and overrides.
+    #[command(flatten)]
+    pub source: ConfigSource,
+}
+
+/// `physhsi run <task> --mode …`.
+#[derive(Debug, Clone, Args)]
+pub struct RunArgs {
+    /// Task and overrides.
+    #[command(flatten)]
+    pub source: ConfigSource,
+    /// Train, evaluate or deploy.
+    #[arg(long, value_enum)]
+    pub mode: Mode,
+    /// Number of parallel environments (`env.num_envs`).
+    #[arg(long)]
+    pub envs: Option<usize>,
+    /// Training iterations (`learn.iterations`).
+    #[arg(long)]
+    pub iterations: Option<usize>,
+    /// Run seed (`learn.seed`).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Output folder (default `runs/<task>`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Resume training from the newest checkpoint in the output folder.
+    #[arg(long)]
+    pub resume: bool,
+    /// Checkpoint to evaluate or deploy.
+    #[arg(long)]
+    pub checkpoint: Option<PathBuf>,
+    /// Record the first environments to this MCAP file (Foxglove: frame transforms and scene
+    /// primitives at 50 Hz).
+    #[arg(long)]
+    pub record: Option<PathBuf>,
+    /// Number of environments recorded.
+    #[arg(long, default_value_t = 1)]
+    pub record_envs: usize,
+    /// Control steps recorded from the start (50 per second).
+    #[arg(long, default_value_t = 500)]
+    pub record_steps: u64,
+}
+
+fn settings(source: &ConfigSource, extra: Vec<String>) -> anyhow::Result<(Box<dyn crate::task::Task>, RunSettings)> {
+    let registration = find_task(&source.task)?;
+    let task = (registration.make)();
+    let mut sets = Vec::new();
+    for s in source.sets.iter().chain(&extra) {
+        sets.push(parse_set(s)?);
+    }
+    let settings = RunSettings::build(&*task, source.profile, source.config.as_deref(), &sets)?;
+    Ok((task, settings))
+}
+
+/// Prints the effective configuration of a task.
+pub fn print_config(args: ConfigArgs) -> anyhow::Result<()> {
+    let (_, settings) = settings(&args.source, Vec::new())?;
+    print!("{}", settings.to_toml());
+    Ok(())
+}
+
+/// Runs a task in the requested mode.
+pub fn run(args: RunArgs) -> anyhow::Result<()> {
+    let mut extra = Vec::new();
+    if let Some(n) = args.envs {
+        extra.push(format!("env.num_envs={n}"));
+    }
+    if let Some(seed) = args.seed {
+        extra.push(format!("learn.seed={seed}"));
+    }
+    let (task, settings) = settings(&args.source, extra)?;
+    let assets = Assets::locate()?;
+    let out_dir = args.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&args.source.task));
+    match args.mode {
+        Mode::Train => {
+            let resume = if args.resume {
+                let ck = latest_checkpoint(&out_dir).ok_or_else(|| {
+                    anyhow::anyhow!("--resume: no model_<iteration>.ckpt in {}", out_dir.display())
+                })?;
+                Some(ck)
+            } else {
+                None
+            };
+            let record =
+                args.record.clone().map(|path| RecordPlan { path, envs: args.record_envs, steps: args.record_steps });
+            let plan = TrainPlan { out_dir, iterations: args.iterations, resume, record };
+            train(&*task, settings, &assets, &plan)
+        }
+        Mode::Eval => anyhow::bail!(
+            "--mode eval is not available yet: the evaluation protocol (issue 5 item 7) has not landed"
+        ),
+        Mode::Deploy => anyhow::bail!(
+            "--mode deploy is not available yet: the deployment runtime has not been built (no issue covers it yet)"
+        ),
+    }
+}

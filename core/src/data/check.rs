@@ -1,0 +1,185 @@
+//! `physhsi data check <skill-yaml>`: physics consistency of the reference motions.
+//!
+//! For every clip and `--phases` evenly spaced times, the simulator is started from the
+//! re-grounded reference state (what RSI does), the object is synthesized (a thin seat for chair
+//! clips, a box from the floor to the bed's top for lying clips; carried boxes and the loco far
+//! target are left out), and the PD targets are held at the reference joints for `--hold` s.
+//! Reported per skill: pelvis drift (3-D, max over the hold), final pelvis height error, the
+//! fraction of holds that fell (pelvis below 0.3 m or a blow-up) and, for chair and bed clips,
+//! the fraction of the last-quarter phases whose pelvis rests on the object (pelvis contact and
+//! drift below 5 cm).
+
+use clap::Args;
+use physhsi_assets::Assets;
+use physhsi_math::{Quat, Vec3, heading};
+use physhsi_motion::clip::ObjectKind;
+use physhsi_motion::library::{LibraryOptions, MotionLib, MotionState};
+use physhsi_motion::skills::SkillConfig;
+use physhsi_sim::{Body, G1Model, ModelOptions, RobotStateWrite, SimConfig, World};
+use serde::Serialize;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// Arguments of `data check`.
+#[derive(Debug, Clone, Args)]
+pub struct CheckArgs {
+    /// A released skill config (`data/physhsi/config/<task>.yaml`).
+    pub skill_config: PathBuf,
+    /// Phases per clip.
+    #[arg(long, default_value_t = 12)]
+    pub phases: usize,
+    /// Hold duration (s).
+    #[arg(long, default_value_t = 0.5)]
+    pub hold: f32,
+    /// Print one JSON document instead of the table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// One hold.
+#[derive(Debug, Clone, Serialize)]
+struct HoldResult {
+    drift: f32,
+    height_error: f32,
+    fell: bool,
+    rests_on_object: Option<bool>,
+}
+
+/// Per-skill summary.
+#[derive(Debug, Clone, Serialize)]
+pub struct SkillSummary {
+    /// Skill name.
+    pub skill: String,
+    /// Holds run.
+    pub holds: usize,
+    /// Median of the max pelvis drift (m).
+    pub drift_median_m: f32,
+    /// Largest pelvis drift (m).
+    pub drift_max_m: f32,
+    /// Mean |final pelvis height − reference| (m).
+    pub height_error_mean_m: f32,
+    /// Fraction of holds that fell or blew up.
+    pub fell_fraction: f32,
+    /// For chair/bed skills: fraction of late-phase holds resting on the object.
+    pub rests_on_object_fraction: Option<f32>,
+}
+
+fn object_box(kind: ObjectKind, pos: Vec3, rot: &Quat) -> Option<(Vec3, Vec3, Quat)> {
+    let yaw = Quat::from_axis_angle(&nalgebra::Vector3::z_axis(), heading(rot));
+    match kind {
+        ObjectKind::Chair => {
+            let half = Vec3::new(0.25, 0.25, 0.01);
+            Some((half, pos - Vec3::new(0.0, 0.0, half.z), yaw))
+        }
+        ObjectKind::Bed => {
+            let top = pos.z.max(0.05);
+            let half = Vec3::new(0.8, 0.4, top / 2.0);
+            Some((half, Vec3::new(pos.x, pos.y, top / 2.0), yaw))
+        }
+        ObjectKind::Box | ObjectKind::FarTarget => None,
+    }
+}
+
+fn hold(model: &Arc<G1Model>, state: &MotionState, hold_s: f32, late: bool) -> anyhow::Result<HoldResult> {
+    let cfg = SimConfig::default();
+    let mut world = World::new(model.clone(), &cfg)?;
+    let object = match (state.object_kind, state.object) {
+        (Some(kind), Some(o)) => object_box(kind, o.pos, &o.rot),
+        _ => None,
+    };
+    if let Some((half, centre, rot)) = object {
+        world.add_static_box("object", half, centre, rot)?;
+    }
+    let mut q = [0.0; 29];
+    q.copy_from_slice(&state.joint_pos);
+    let zero = Vec3::zeros();
+    world.write_robot_state(&RobotStateWrite { root_pos: state.root_pos, root_rot: state.root_rot, lin_vel: zero, ang_vel: zero, q, qd: [0.0; 29] })?;
+    world.reset_delay_buffer();
+    let default = *world.default_pose();
+    let mut action = [0.0; 29];
+    for j in 0..29 {
+        action[j] = (q[j] - default[j]) / cfg.action_scale;
+    }
+    let steps = (hold_s / (cfg.dt * cfg.decimation as f32)).round().max(1.0) as usize;
+    let mut drift: f32 = 0.0;
+    let mut fell = false;
+    let mut pelvis_contact = false;
+    for _ in 0..steps {
+        if !world.step(&action).is_ok() {
+            fell = true;
+            break;
+        }
+        let r = world.robot();
+        drift = drift.max((r.root_pos - state.root_pos).norm());
+        fell |= r.root_pos.z < 0.3 && object.is_none();
+        pelvis_contact = world.contact_force(Body::Pelvis) > 1.0;
+    }
+    let end = world.robot().root_pos;
+    Ok(HoldResult {
+        drift: if fell { f32::INFINITY } else { drift },
+        height_error: end.z - state.root_pos.z,
+        fell,
+        rests_on_object: (object.is_some() && late).then_some(pelvis_contact && !fell && drift < 0.05),
+    })
+}
+
+fn summarize(skill: &str, results: &[HoldResult]) -> SkillSummary {
+    let mut drifts: Vec<f32> = results.iter().map(|r| r.drift).collect();
+    drifts.sort_by(f32::total_cmp);
+    let finite: Vec<&HoldResult> = results.iter().filter(|r| !r.fell).collect();
+    let rests: Vec<bool> = results.iter().filter_map(|r| r.rests_on_object).collect();
+    SkillSummary {
+        skill: skill.to_string(),
+        holds: results.len(),
+        drift_median_m: drifts.get(drifts.len() / 2).copied().unwrap_or(0.0),
+        drift_max_m: drifts.last().copied().unwrap_or(0.0),
+        height_error_mean_m: finite.iter().map(|r| r.height_error.abs()).sum::<f32>() / finite.len().max(1) as f32,
+        fell_fraction: results.iter().filter(|r| r.fell).count() as f32 / results.len().max(1) as f32,
+        rests_on_object_fraction: (!rests.is_empty()).then(|| rests.iter().filter(|&&b| b).count() as f32 / rests.len() as f32),
+    }
+}
+
+/// Runs the check and returns one summary per skill.
+pub fn check(args: &CheckArgs) -> anyhow::Result<Vec<SkillSummary>> {
+    anyhow::ensure!(args.phases > 0, "--phases must be at least 1");
+    anyhow::ensure!(args.hold > 0.0 && args.hold.is_finite(), "--hold must be a positive duration, got {}", args.hold);
+    let skills = SkillConfig::read(&args.skill_config)?;
+    let lib = MotionLib::from_skill_config(&skills, LibraryOptions::default())?;
+    let assets = Assets::locate()?;
+    let model = G1Model::load(&assets, &ModelOptions::default())?;
+    let mut per_skill: Vec<Vec<HoldResult>> = vec![Vec::new(); lib.skills().len()];
+    for (i, c) in lib.clips().iter().enumerate() {
+        let duration = lib.duration(i);
+        for p in 0..args.phases {
+            let frac = p as f32 / args.phases as f32;
+            let state = lib.state(i, frac * duration, true);
+            per_skill[c.skill].push(hold(&model, &state, args.hold, frac >= 0.75)?);
+        }
+    }
+    Ok(lib.skills().iter().zip(&per_skill).map(|(s, r)| summarize(&s.name, r)).collect())
+}
+
+/// Runs the check and prints the table (or JSON).
+pub fn run(args: &CheckArgs) -> anyhow::Result<()> {
+    let rows = check(args)?;
+    if args.json {
+        println!("{}", serde_json::to_string(&rows)?);
+        return Ok(());
+    }
+    println!("| skill | holds | drift median (m) | drift max (m) | height error (m) | fell | rests on object |");
+    println!("|---|---|---|---|---|---|---|");
+    for r in rows {
+        let rest = r.rests_on_object_fraction.map_or("–".to_string(), |f| format!("{:.0} %", 100.0 * f));
+        println!(
+            "| {} | {} | {:.3} | {:.3} | {:.3} | {:.0} % | {} |",
+            r.skill,
+            r.holds,
+            r.drift_median_m,
+            r.drift_max_m,
+            r.height_error_mean_m,
+            100.0 * r.fell_fraction,
+            rest
+        );
+    }
+    Ok(())
+}

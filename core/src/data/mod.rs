@@ -1,0 +1,31 @@
+//! `physhsi data …`: the motion crate's tools, plus the two that need the simulator — the
+//! kinematic replay to MCAP and the physics consistency check.
+
+mod check;
+mod replay;
+
+use clap::Subcommand;
+
+/// Motion-data commands.
+#[derive(Debug, Subcommand)]
+pub enum DataCli {
+    /// Import, export, annotate, split, smooth, inspect (motion crate).
+    #[command(flatten)]
+    Motion(physhsi_motion::cli::DataCommand),
+    /// Replay a clip kinematically (robot and object) into an MCAP file for Foxglove.
+    Replay(replay::ReplayArgs),
+    /// Start the simulator from reference states of every clip, hold the reference pose with PD,
+    /// and report per skill how far the pelvis drifts.
+    Check(check::CheckArgs),
+}
+
+impl DataCli {
+    /// Runs the command.
+    pub fn run(self) -> anyhow::Result<()> {
+        match self {
+            DataCli::Motion(c) => c.run(),
+            DataCli::Replay(a) => replay::run(&a),
+            DataCli::Check(a) => check::run(&a),
+        }
+    }
+}

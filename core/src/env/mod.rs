@@ -1,0 +1,355 @@
+//! The generic task environment: N simulated worlds joined to a task, stepped in parallel, seen
+//! by the learner through [`physhsi_learn::env::VecEnv`].
+//!
+//! Each env owns its world, the task's per-env state and a random stream derived from the run
+//! seed and the env index (ChaCha8 stream = index), so results do not depend on the number of
+//! threads. Blow-ups (a world reporting NaN or absurd states) end the episode with reason
+//! `blow_up`, give no reward and no discriminator frame, are counted, and the env is reset.
+
+mod amp;
+mod capture;
+mod config;
+mod expert;
+mod reset;
+mod slot;
+
+pub use amp::{AmpWindow, frame_features};
+pub use capture::{StepMemory, capture};
+pub use config::EnvConfig;
+pub use expert::MotionExpert;
+pub use reset::{ResetConfig, default_state, reference_state};
+
+use crate::observe::{PROPRIO_DIM, proprio_schema};
+use crate::task::{NUM_JOINTS, TaskBuild, WeightedReward};
+use physhsi_learn::env::{EnvError, EnvSpec, ObsSchema, Observations, RewardTerm, StepOut, VecEnv};
+use physhsi_learn::linalg::Matrix;
+use physhsi_sim::{DomainRandomization, G1Model, SimConfig, World};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use slot::{Shared, Slot, SlotOutput};
+use std::collections::BTreeMap;
+use std::sync::Arc;
+
+/// How the episodes that ended in one step ended.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EpisodeEnd {
+    /// Env index.
+    pub env: usize,
+    /// `time_out`, `blow_up` or the task's termination reason.
+    pub reason: &'static str,
+    /// Length in control steps.
+    pub steps: u32,
+    /// The task's info values of the final state (e.g. success).
+    pub info: Vec<f32>,
+}
+
+/// A batch of task environments.
+pub struct TaskVecEnv {
+    slots: Vec<Slot>,
+    shared: Shared,
+    spec: EnvSpec,
+    pool: rayon::ThreadPool,
+    make_task: Box<dyn Fn(usize) -> anyhow::Result<Box<dyn crate::task::TaskEnv>> + Send + Sync>,
+    model: Arc<G1Model>,
+    sim_cfg: SimConfig,
+    last_ends: Vec<EpisodeEnd>,
+    blowups: u64,
+    recording: Option<Recording>,
+}
+
+/// An MCAP recording of the first envs, one message set per control step (50 Hz).
+struct Recording {
+    recorder: physhsi_record::Recorder,
+    envs: usize,
+    steps_left: u64,
+    step: u64,
+}
+
+fn env_error(e: impl std::fmt::Display) -> EnvError {
+    EnvError::Other(e.to_string())
+}
+
+impl TaskVecEnv {
+    /// Builds `cfg.num_envs` worlds with the task's scene. `rewards` are all terms in column
+    /// order (task and regularization).
+    pub fn new(
+        build: TaskBuild,
+        rewards: Vec<WeightedReward>,
+        model: Arc<G1Model>,
+        sim_cfg: SimConfig,
+        randomization: DomainRandomization,
+        cfg: EnvConfig,
+    ) -> anyhow::Result<Self> {
+        anyhow::ensure!(cfg.num_envs > 0, "env.num_envs must be at least 1 (got 0)");
+        anyhow::ensure!(cfg.history_length > 0, "env.history_length must be at least 1 (got 0)");
+        anyhow::ensure!(cfg.amp_window > 0, "env.amp_window must be at least 1 (got 0)");
+        let task_schema = build.task_observation.schema();
+        let task_obs_dim = task_schema.dim();
+        let dt = sim_cfg.dt * sim_cfg.decimation as f32;
+        let max_steps = (build.episode_length_s / dt).ceil() as u32;
+        let threads = if cfg.threads == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { cfg.threads };
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
+        let spec = make_spec(&build, &rewards, &cfg, &task_schema, dt);
+        let shared = Shared {
+            cfg,
+            randomization,
+            rewards,
+            task_observation: build.task_observation,
+            task_obs_in_history: build.task_obs_in_history,
+            task_obs_dim,
+            amp_layout: build.amp_layout,
+            max_steps,
+            task_info_dim: build.info_names.len(),
+        };
+        Ok(Self {
+            slots: Vec::new(),
+            shared,
+            spec,
+            pool,
+            make_task: build.make_env,
+            model,
+            sim_cfg,
+            last_ends: Vec::new(),
+            blowups: 0,
+            recording: None,
+        })
+    }
+
+    /// Records the first `envs` environments for the next `steps` control steps into `recorder`.
+    pub fn start_recording(&mut self, recorder: physhsi_record::Recorder, envs: usize, steps: u64) {
+        self.recording = Some(Recording { recorder, envs, steps_left: steps, step: 0 });
+    }
+
+    /// Finishes the recording (if any) and returns where it was written.
+    pub fn finish_recording(&mut self) -> anyhow::Result<Option<physhsi_record::FinishedRecording>> {
+        match self.recording.take() {
+            Some(r) => Ok(Some(r.recorder.finish()?)),
+            None => Ok(None),
+        }
+    }
+
+    fn record_step(&mut self) -> Result<(), EnvError> {
+        let Some(r) = self.recording.as_mut() else { return Ok(()) };
+        if r.steps_left == 0 {
+            return Ok(());
+        }
+        let time = physhsi_record::StepClock::POLICY_50HZ.at(r.step);
+        for (i, slot) in self.slots.iter().take(r.envs).enumerate() {
+            crate::scene_record::log_world(&mut r.recorder, time, i, &slot.world).map_err(env_error)?;
+        }
+        r.step += 1;
+        r.steps_left -= 1;
+        Ok(())
+    }
+
+    /// How the episodes of the last step ended.
+    pub fn last_episode_ends(&self) -> &[EpisodeEnd] {
+        &self.last_ends
+    }
+
+    /// Blow-ups counted since the envs were created.
+    pub fn blowups(&self) -> u64 {
+        self.blowups
+    }
+
+    /// The worlds, for recording and inspection.
+    pub fn worlds(&self) -> impl Iterator<Item = &World> {
+        self.slots.iter().map(|s| &s.world)
+    }
+
+    /// The snapshot of env `i`.
+    pub fn snapshot(&self, i: usize) -> Option<crate::task::Snapshot> {
+        self.slots.get(i).map(Slot::snapshot)
+    }
+
+    fn build_slots(&mut self, seed: u64) -> anyhow::Result<()> {
+        let n = self.shared.cfg.num_envs;
+        let make = &self.make_task;
+        let model = &self.model;
+        let sim_cfg = &self.sim_cfg;
+        let shared = &self.shared;
+        self.slots = self.pool.install(|| {
+            (0..n)
+                .into_par_iter()
+                .map(|i| -> anyhow::Result<Slot> {
+                    let mut world = World::new(model.clone(), sim_cfg)?;
+                    let mut task = make(i)?;
+                    task.build_scene(&mut world)?;
+                    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                    rng.set_stream(i as u64);
+                    Ok(Slot::new(world, task, rng, shared))
+                })
+                .collect::<anyhow::Result<Vec<Slot>>>()
+        })?;
+        Ok(())
+    }
+}
+
+fn make_spec(build: &TaskBuild, rewards: &[WeightedReward], cfg: &EnvConfig, task: &ObsSchema, dt: f32) -> EnvSpec {
+    let mut actor = Vec::new();
+    for k in 0..cfg.history_length {
+        let age = cfg.history_length - 1 - k;
+        for (name, len) in proprio_schema() {
+            actor.push((format!("history[t-{age}].{name}"), len));
+        }
+        if build.task_obs_in_history {
+            for s in &task.slices {
+                actor.push((format!("history[t-{age}].task.{}", s.name), s.len));
+            }
+        }
+    }
+    if !build.task_obs_in_history {
+        actor.extend(task.slices.iter().map(|s| (format!("task.{}", s.name), s.len)));
+    }
+    let mut critic: Vec<(String, usize)> = proprio_schema().iter().map(|(n, l)| (format!("clean.{n}"), *l)).collect();
+    critic.push(("lin_vel".to_string(), 3));
+    critic.extend(task.slices.iter().map(|s| (format!("true.{}", s.name), s.len)));
+    let amp_obs = build.amp_layout.as_ref().map(|layout| {
+        let mut slices = Vec::new();
+        for k in 0..cfg.amp_window {
+            for (name, len) in layout.schema() {
+                slices.push((format!("frame[{k}].{name}"), len));
+            }
+        }
+        ObsSchema::new(slices)
+    });
+    let mut info_names = build.info_names.clone();
+    info_names.push("blow_up".to_string());
+    EnvSpec {
+        actor_obs: ObsSchema::new(actor),
+        critic_obs: ObsSchema::new(critic),
+        action_dim: NUM_JOINTS,
+        amp_obs,
+        reward_terms: rewards.iter().map(|w| RewardTerm { name: w.term.name().to_string(), group: w.term.group() }).collect(),
+        info_names,
+        dt,
+    }
+}
+
+impl VecEnv for TaskVecEnv {
+    fn spec(&self) -> EnvSpec {
+        self.spec.clone()
+    }
+
+    fn num_envs(&self) -> usize {
+        self.shared.cfg.num_envs
+    }
+
+    fn reset(&mut self, seed: u64) -> Result<Observations, EnvError> {
+        self.build_slots(seed).map_err(env_error)?;
+        let shared = &self.shared;
+        let obs: Vec<(Vec<f32>, Vec<f32>)> = self
+            .pool
+            .install(|| self.slots.par_iter_mut().map(|s| s.reset(shared)).collect::<anyhow::Result<Vec<_>>>())
+            .map_err(env_error)?;
+        let (actor, critic): (Vec<_>, Vec<_>) = obs.into_iter().unzip();
+        Ok(Observations {
+            actor: rows(&actor, self.spec.actor_obs.dim()),
+            critic: rows(&critic, self.spec.critic_obs.dim()),
+        })
+    }
+
+    fn step(&mut self, actions: &Matrix) -> Result<StepOut, EnvError> {
+        if actions.rows != self.slots.len() || actions.cols != NUM_JOINTS {
+            return Err(EnvError::Other(format!(
+                "actions are {}×{}, expected {}×{NUM_JOINTS} (call reset first)",
+                actions.rows,
+                actions.cols,
+                self.slots.len()
+            )));
+        }
+        let shared = &self.shared;
+        let outs: Vec<SlotOutput> = self
+            .pool
+            .install(|| {
+                self.slots
+                    .par_iter_mut()
+                    .enumerate()
+                    .map(|(i, slot)| {
+                        let mut a = [0.0; NUM_JOINTS];
+                        a.copy_from_slice(actions.row(i));
+                        slot.step(&a, shared)
+                    })
+                    .collect::<anyhow::Result<Vec<_>>>()
+            })
+            .map_err(env_error)?;
+        let out = self.assemble(outs);
+        self.record_step()?;
+        Ok(out)
+    }
+
+    fn save_state(&self) -> Result<Vec<u8>, EnvError> {
+        Err(EnvError::StateUnsupported(
+            "rapier worlds (contact caches, solver warm starts) are not serialized; a resumed run restarts its environments from the run seed".into(),
+        ))
+    }
+
+    fn load_state(&mut self, _bytes: &[u8]) -> Result<(), EnvError> {
+        Err(EnvError::StateUnsupported("simulated task environments cannot restore a saved state".into()))
+    }
+}
+
+impl TaskVecEnv {
+    fn assemble(&mut self, outs: Vec<SlotOutput>) -> StepOut {
+        let n = outs.len();
+        let terms = self.shared.rewards.len();
+        let info_dim = self.spec.info_names.len();
+        let mut rewards = Matrix::zeros(n, terms);
+        let mut info = Matrix::zeros(n, info_dim);
+        let mut amp = self.spec.amp_obs.as_ref().map(|s| Matrix::zeros(n, s.dim()));
+        let mut dones = Vec::with_capacity(n);
+        let mut timeouts = Vec::with_capacity(n);
+        let mut terminal = Vec::new();
+        let mut actor = Vec::with_capacity(n);
+        let mut critic = Vec::with_capacity(n);
+        self.last_ends.clear();
+        for (i, o) in outs.into_iter().enumerate() {
+            rewards.row_mut(i).copy_from_slice(&o.rewards);
+            info.row_mut(i).copy_from_slice(&o.info);
+            if let Some(m) = amp.as_mut() {
+                m.row_mut(i).copy_from_slice(&o.amp);
+            }
+            dones.push(o.done);
+            timeouts.push(o.timeout);
+            if o.reason == Some("blow_up") {
+                self.blowups += 1;
+            }
+            if let Some(reason) = o.reason {
+                self.last_ends.push(EpisodeEnd { env: i, reason, steps: o.episode_steps, info: o.info.clone() });
+            }
+            if let Some(t) = o.terminal_critic {
+                terminal.push((i, t));
+            }
+            actor.push(o.actor);
+            critic.push(o.critic);
+        }
+        StepOut {
+            obs: Observations {
+                actor: rows(&actor, self.spec.actor_obs.dim()),
+                critic: rows(&critic, self.spec.critic_obs.dim()),
+            },
+            rewards,
+            dones,
+            timeouts,
+            terminal_critic_obs: terminal,
+            amp,
+            info,
+        }
+    }
+
+    /// Term weights by name, as the learner's config expects them.
+    pub fn reward_weights(&self) -> BTreeMap<String, f32> {
+        self.shared.rewards.iter().map(|w| (w.term.name().to_string(), w.weight)).collect()
+    }
+}
+
+fn rows(vs: &[Vec<f32>], dim: usize) -> Matrix {
+    let mut m = Matrix::zeros(vs.len(), dim);
+    for (i, v) in vs.iter().enumerate() {
+        m.row_mut(i).copy_from_slice(v);
+    }
+    m
+}
+
+const _: () = assert!(PROPRIO_DIM == 108);

@@ -1,0 +1,239 @@
+//! One environment: a simulated world, the task's per-env state, its random stream, the step
+//! memory and the observation and discriminator histories.
+
+use super::amp::{AmpWindow, frame_features};
+use super::capture::{StepMemory, capture, remember};
+use super::config::EnvConfig;
+use crate::observe::{ObsHistory, PROPRIO_DIM, write_proprio};
+use crate::task::{
+    EstimateState, JointVec, ObjectEstimate, Snapshot, TaskEnv, WeightedReward, estimate_in_base,
+};
+use physhsi_motion::features::AmpLayout;
+use physhsi_sim::{DomainRandomization, World};
+use rand_chacha::ChaCha8Rng;
+
+/// What every slot shares (read-only while stepping).
+pub struct Shared {
+    /// Environment settings.
+    pub cfg: EnvConfig,
+    /// Domain randomization, sampled per episode.
+    pub randomization: DomainRandomization,
+    /// Every reward term (task and regularization) in column order.
+    pub rewards: Vec<WeightedReward>,
+    /// The task's observation.
+    pub task_observation: Box<dyn crate::task::Observation>,
+    /// Whether task observations are stacked in the history.
+    pub task_obs_in_history: bool,
+    /// Width of the task observation.
+    pub task_obs_dim: usize,
+    /// Discriminator feature layout.
+    pub amp_layout: Option<AmpLayout>,
+    /// Time-out in control steps.
+    pub max_steps: u32,
+    /// Number of info values the task writes.
+    pub task_info_dim: usize,
+}
+
+/// What one slot produced in one step.
+#[derive(Debug, Clone, Default)]
+pub struct SlotOutput {
+    /// Actor observation after the step (after the reset for ended envs).
+    pub actor: Vec<f32>,
+    /// Critic observation, likewise.
+    pub critic: Vec<f32>,
+    /// Unweighted reward terms.
+    pub rewards: Vec<f32>,
+    /// Episode ended.
+    pub done: bool,
+    /// Ended by the time limit.
+    pub timeout: bool,
+    /// Why it ended (`time_out`, a task termination, `blow_up`).
+    pub reason: Option<&'static str>,
+    /// Critic observation of the final state, for ended envs.
+    pub terminal_critic: Option<Vec<f32>>,
+    /// Discriminator window ending with the reached state.
+    pub amp: Vec<f32>,
+    /// Task info values followed by the blow-up flag.
+    pub info: Vec<f32>,
+    /// Reward values that were not finite (replaced by 0).
+    pub nonfinite_rewards: u32,
+    /// Episode length in steps, for ended envs.
+    pub episode_steps: u32,
+}
+
+/// One environment.
+pub struct Slot {
+    /// The simulated world.
+    pub world: World,
+    /// The task's per-env state.
+    pub task: Box<dyn TaskEnv>,
+    /// This env's random stream.
+    pub rng: ChaCha8Rng,
+    memory: StepMemory,
+    step: u32,
+    history: ObsHistory,
+    amp: Option<AmpWindow>,
+}
+
+impl Slot {
+    /// A slot around a world whose scene the task has built.
+    pub fn new(world: World, task: Box<dyn TaskEnv>, rng: ChaCha8Rng, shared: &Shared) -> Self {
+        let frame = if shared.task_obs_in_history { PROPRIO_DIM + shared.task_obs_dim } else { PROPRIO_DIM };
+        let memory = StepMemory::at_reset(&world);
+        let amp = shared.amp_layout.as_ref().map(|l| AmpWindow::new(shared.cfg.amp_window, l.dim()));
+        Self { world, task, rng, memory, step: 0, history: ObsHistory::new(shared.cfg.history_length, frame), amp }
+    }
+
+    /// The snapshot of the current state.
+    pub fn snapshot(&self) -> Snapshot {
+        capture(&self.world, &self.memory, self.step)
+    }
+
+    /// Starts a new episode and returns its first (actor, critic) observation.
+    pub fn reset(&mut self, shared: &Shared) -> anyhow::Result<(Vec<f32>, Vec<f32>)> {
+        self.task.reset(&mut self.world, &mut self.rng)?;
+        let params = shared.randomization.sample(self.world.model(), &mut self.rng);
+        self.world.set_episode_params(&params)?;
+        self.world.reset_delay_buffer();
+        for (_, mask) in self.task.observed_objects() {
+            mask.reset(&mut self.rng);
+        }
+        self.memory = StepMemory::at_reset(&self.world);
+        self.step = 0;
+        let s = self.snapshot();
+        let (frame, task_obs) = self.actor_frame(&s, shared);
+        if shared.cfg.reset_history {
+            self.history.reset(&frame);
+        } else {
+            self.history.push(&frame);
+        }
+        if let (Some(window), Some(layout)) = (self.amp.as_mut(), shared.amp_layout.as_ref()) {
+            let mut f = vec![0.0; layout.dim()];
+            frame_features(layout, &s, self.task.amp_object(&s), &mut f).map_err(anyhow::Error::msg)?;
+            window.fill(&f);
+        }
+        Ok((self.actor_obs(&task_obs, shared), self.critic_obs(&s, shared)))
+    }
+
+    /// The newest actor frame (proprioception with noise, plus the task observation when it is
+    /// stacked) and the task observation.
+    fn actor_frame(&mut self, s: &Snapshot, shared: &Shared) -> (Vec<f32>, Vec<f32>) {
+        let mut frame = vec![0.0; PROPRIO_DIM];
+        let stale = Some(self.memory.prev_feet);
+        write_proprio(s, &shared.cfg.proprio, stale, Some(&mut self.rng), &mut frame);
+        let mut estimates: Vec<ObjectEstimate> = Vec::new();
+        let rng = &mut self.rng;
+        for (name, mask) in self.task.observed_objects() {
+            match s.object(name) {
+                Some(o) => estimates.push(mask.perceive(s, &o.pose, rng)),
+                None => estimates.push(estimate_in_base(s, &s.links.torso, EstimateState::Masked, 0.0)),
+            }
+        }
+        let mut task_obs = Vec::with_capacity(shared.task_obs_dim);
+        shared.task_observation.write(s, &estimates, &mut task_obs);
+        if shared.task_obs_in_history {
+            frame.extend_from_slice(&task_obs);
+        }
+        (frame, task_obs)
+    }
+
+    fn actor_obs(&self, task_obs: &[f32], shared: &Shared) -> Vec<f32> {
+        let mut out = Vec::with_capacity(self.history.flat_width() + shared.task_obs_dim);
+        self.history.extend_flat(&mut out);
+        if !shared.task_obs_in_history {
+            out.extend_from_slice(task_obs);
+        }
+        out
+    }
+
+    /// Privileged observation: clean proprioception, scaled pelvis velocity, true task objects.
+    pub fn critic_obs(&mut self, s: &Snapshot, shared: &Shared) -> Vec<f32> {
+        let mut out = vec![0.0; PROPRIO_DIM];
+        write_proprio(s, &shared.cfg.proprio, Some(self.memory.prev_feet), None, &mut out);
+        out.extend_from_slice((s.base.lin_vel_local() * shared.cfg.critic_lin_vel_scale).as_slice());
+        let names: Vec<String> = self.task.observed_objects().into_iter().map(|(n, _)| n.to_string()).collect();
+        let truth: Vec<ObjectEstimate> = names
+            .iter()
+            .map(|n| match s.object(n) {
+                Some(o) => estimate_in_base(s, &o.pose, EstimateState::Fine, 0.0),
+                None => estimate_in_base(s, &s.links.torso, EstimateState::Masked, 0.0),
+            })
+            .collect();
+        shared.task_observation.write(s, &truth, &mut out);
+        out
+    }
+
+    /// One control step with `action`; resets the env when the episode ends.
+    pub fn step(&mut self, action: &JointVec, shared: &Shared) -> anyhow::Result<SlotOutput> {
+        let n_terms = shared.rewards.len();
+        let mut out = SlotOutput {
+            rewards: vec![0.0; n_terms],
+            info: vec![0.0; shared.task_info_dim + 1],
+            ..SlotOutput::default()
+        };
+        self.memory.push_action(action);
+        let health = self.world.step(action);
+        let s = self.snapshot();
+        let blown = !health.is_ok() || !snapshot_is_finite(&s);
+        if let Some(layout) = shared.amp_layout.as_ref() {
+            out.amp = vec![0.0; layout.dim() * shared.cfg.amp_window];
+        }
+        if blown {
+            // The state is garbage: no reward, no discriminator frame from it, count and reset.
+            out.done = true;
+            out.reason = Some("blow_up");
+            out.info[shared.task_info_dim] = 1.0;
+            if let Some(window) = self.amp.as_ref() {
+                window.write(&mut out.amp);
+            }
+            out.episode_steps = self.step + 1;
+            self.world.reset_to_default();
+            let (actor, critic) = self.reset(shared)?;
+            out.actor = actor;
+            out.critic = critic;
+            return Ok(out);
+        }
+        self.step += 1;
+        for (k, w) in shared.rewards.iter().enumerate() {
+            let v = w.term.compute(&s);
+            if v.is_finite() {
+                out.rewards[k] = v;
+            } else {
+                out.nonfinite_rewards += 1;
+            }
+        }
+        if let (Some(window), Some(layout)) = (self.amp.as_mut(), shared.amp_layout.as_ref()) {
+            let mut f = vec![0.0; layout.dim()];
+            frame_features(layout, &s, self.task.amp_object(&s), &mut f).map_err(anyhow::Error::msg)?;
+            window.push(&f);
+            window.write(&mut out.amp);
+        }
+        self.task.info(&s, &mut out.info[..shared.task_info_dim]);
+        let termination = self.task.termination(&s);
+        let timeout = self.step >= shared.max_steps;
+        let (frame, task_obs) = self.actor_frame(&s, shared);
+        self.history.push(&frame);
+        remember(&mut self.memory, &self.world, &s);
+        if termination.is_some() || timeout {
+            out.done = true;
+            out.timeout = termination.is_none();
+            out.reason = Some(termination.unwrap_or("time_out"));
+            out.terminal_critic = Some(self.critic_obs(&s, shared));
+            out.episode_steps = self.step;
+            let (actor, critic) = self.reset(shared)?;
+            out.actor = actor;
+            out.critic = critic;
+        } else {
+            out.actor = self.actor_obs(&task_obs, shared);
+            out.critic = self.critic_obs(&s, shared);
+        }
+        Ok(out)
+    }
+}
+
+fn snapshot_is_finite(s: &Snapshot) -> bool {
+    let vecs = [s.base.pos, s.base.lin_vel, s.base.ang_vel];
+    vecs.iter().all(|v| v.iter().all(|x| x.is_finite()))
+        && s.base.rot.coords.iter().all(|x| x.is_finite())
+        && s.q.iter().chain(&s.qd).chain(&s.tau).all(|x| x.is_finite())
+}

@@ -1,0 +1,8 @@
+//! Running a task: building its environment from the effective settings, training, evaluation.
+
+mod build;
+mod settings;
+pub mod train;
+
+pub use build::{BuiltTask, build_task};
+pub use settings::{RunSettings, default_table};

@@ -1,0 +1,100 @@
+//! The effective settings of a run: every section's profile defaults, a config file and `--set`
+//! overrides layered into one TOML table, then split into the owners' structs.
+//!
+//! Sections: `profile`, `sim` (simulator), `randomization` (domain randomization), `env`
+//! (observations, resets, env count), `rewards.regularization`, `learn` (PPO, AMP, networks,
+//! reward composition, seed, iterations) and `task` (the task's own keys).
+
+use crate::config::{self, ConfigError};
+use crate::env::EnvConfig;
+use crate::profile::Profile;
+use crate::rewards::RegularizationConfig;
+use crate::task::Task;
+use physhsi_learn::config::LearnConfig;
+use physhsi_sim::{DomainRandomization, SimConfig};
+use std::path::Path;
+use toml::{Table, Value};
+
+/// Every section of a run, deserialized.
+#[derive(Debug, Clone)]
+pub struct RunSettings {
+    /// The recipe the defaults came from.
+    pub profile: Profile,
+    /// Simulator.
+    pub sim: SimConfig,
+    /// Domain randomization.
+    pub randomization: DomainRandomization,
+    /// Task environment.
+    pub env: EnvConfig,
+    /// Regularization reward terms.
+    pub regularization: RegularizationConfig,
+    /// Learner.
+    pub learn: LearnConfig,
+    /// The task's own section, for [`Task::build`].
+    pub task: Table,
+    /// The whole effective table (printed, stored in checkpoints and recordings).
+    pub effective: Table,
+}
+
+fn sim_profile(p: Profile) -> physhsi_sim::Profile {
+    match p {
+        Profile::Paper => physhsi_sim::Profile::Paper,
+        Profile::Official => physhsi_sim::Profile::Official,
+    }
+}
+
+fn learn_profile(p: Profile) -> physhsi_learn::config::Profile {
+    match p {
+        Profile::Paper => physhsi_learn::config::Profile::Paper,
+        Profile::Official => physhsi_learn::config::Profile::Official,
+    }
+}
+
+/// The defaults of every section for `profile`.
+pub fn default_table(task: &dyn Task, profile: Profile) -> Result<Table, ConfigError> {
+    let mut t = Table::new();
+    t.insert("profile".into(), Value::String(profile.as_str().into()));
+    t.insert("sim".into(), Value::Table(config::to_table("sim", &SimConfig::for_profile(sim_profile(profile)))?));
+    t.insert(
+        "randomization".into(),
+        Value::Table(config::to_table("randomization", &DomainRandomization::for_profile(sim_profile(profile)))?),
+    );
+    t.insert("env".into(), Value::Table(config::to_table("env", &EnvConfig::for_profile(profile))?));
+    let mut rewards = Table::new();
+    rewards.insert(
+        "regularization".into(),
+        Value::Table(config::to_table("rewards.regularization", &RegularizationConfig::for_profile(profile))?),
+    );
+    t.insert("rewards".into(), Value::Table(rewards));
+    t.insert("learn".into(), Value::Table(config::to_table("learn", &LearnConfig::for_profile(learn_profile(profile)))?));
+    let task_table =
+        task.default_config(profile).map_err(|e| ConfigError::Invalid { section: "task".into(), message: e.to_string() })?;
+    t.insert("task".into(), Value::Table(task_table));
+    Ok(t)
+}
+
+impl RunSettings {
+    /// Layers the profile defaults, `file` and `sets` (already parsed `key=value` pairs).
+    pub fn build(task: &dyn Task, fallback: Profile, file: Option<&Path>, sets: &[(String, Value)]) -> Result<Self, ConfigError> {
+        let file_table = file.map(config::read_file).transpose()?;
+        let profile = config::requested_profile(file_table.as_ref(), sets, fallback)?;
+        let defaults = default_table(task, profile)?;
+        let effective = config::layered(defaults, file.zip(file_table.as_ref()), sets)?;
+        let rewards: Table = config::section(&effective, "rewards")?;
+        Ok(Self {
+            profile,
+            sim: config::section(&effective, "sim")?,
+            randomization: config::section(&effective, "randomization")?,
+            env: config::section(&effective, "env")?,
+            regularization: config::section(&rewards, "regularization")?,
+            learn: config::section(&effective, "learn")?,
+            task: config::section(&effective, "task")?,
+            effective,
+        })
+    }
+
+    /// The effective configuration as TOML text.
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(&self.effective).unwrap_or_else(|e| format!("# cannot print the configuration: {e}\n"))
+    }
+}

@@ -1,0 +1,87 @@
+//! `physhsi run <task> --mode train`: trains with the generic AMP + PPO runner.
+
+use super::{RunSettings, build_task};
+use crate::task::Task;
+use physhsi_assets::Assets;
+use physhsi_learn::runner::Runner;
+use std::path::{Path, PathBuf};
+
+/// Where a training run writes and where it starts from.
+#[derive(Debug, Clone)]
+pub struct TrainPlan {
+    /// Output folder (logs, checkpoints, the effective config).
+    pub out_dir: PathBuf,
+    /// Iterations to run (overrides `learn.iterations` when given).
+    pub iterations: Option<usize>,
+    /// Resume from this checkpoint.
+    pub resume: Option<PathBuf>,
+    /// Record the first envs to MCAP.
+    pub record: Option<RecordPlan>,
+}
+
+/// What `--record` asks for.
+#[derive(Debug, Clone)]
+pub struct RecordPlan {
+    /// Output MCAP file.
+    pub path: PathBuf,
+    /// Number of envs recorded (the first ones).
+    pub envs: usize,
+    /// Control steps recorded from the start.
+    pub steps: u64,
+}
+
+/// The newest `model_<iteration>.ckpt` in `dir`, if any.
+pub fn latest_checkpoint(dir: &Path) -> Option<PathBuf> {
+    let entries = std::fs::read_dir(dir).ok()?;
+    entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter_map(|p| {
+            let it: usize = p.file_name()?.to_str()?.strip_prefix("model_")?.strip_suffix(".ckpt")?.parse().ok()?;
+            Some((it, p))
+        })
+        .max_by_key(|(it, _)| *it)
+        .map(|(_, p)| p)
+}
+
+/// Trains `task` with `settings`, writing into `plan.out_dir`.
+pub fn train(task: &dyn Task, mut settings: RunSettings, assets: &Assets, plan: &TrainPlan) -> anyhow::Result<()> {
+    std::fs::create_dir_all(&plan.out_dir)
+        .map_err(|e| anyhow::anyhow!("cannot create output folder {}: {e}", plan.out_dir.display()))?;
+    let mut built = build_task(task, &mut settings, assets)?;
+    if let Some(r) = &plan.record {
+        let mut recorder = physhsi_record::Recorder::create(&r.path)?;
+        recorder.provenance(&physhsi_record::Provenance {
+            tool: "physhsi".into(),
+            version: env!("CARGO_PKG_VERSION").into(),
+            command: std::env::args().collect::<Vec<_>>().join(" "),
+            seed: Some(settings.learn.seed),
+            config: settings.to_toml(),
+            extra: Default::default(),
+        })?;
+        built.env.start_recording(recorder, r.envs, r.steps);
+    }
+    crate::io::write_atomic(&plan.out_dir.join("config.toml"), settings.to_toml().as_bytes())?;
+    let iterations = plan.iterations.unwrap_or(settings.learn.iterations);
+    let mut runner = match &plan.resume {
+        Some(ck) => {
+            tracing::info!(checkpoint = %ck.display(), "resuming");
+            Runner::resume(ck, built.env, built.expert, Some(plan.out_dir.clone()))?
+        }
+        None => Runner::new(settings.learn.clone(), built.env, built.expert, Some(plan.out_dir.clone()))?,
+    };
+    let done = runner.state.iteration;
+    let remaining = iterations.saturating_sub(done);
+    tracing::info!(
+        envs = runner.env().worlds().count(),
+        done,
+        remaining,
+        out = %plan.out_dir.display(),
+        "training"
+    );
+    runner.train(remaining)?;
+    if let Some(done) = runner.env_mut().finish_recording()? {
+        tracing::info!(path = %done.path.display(), messages = done.message_count, "recording written");
+    }
+    tracing::info!(blowups = runner.env().blowups(), "training finished");
+    Ok(())
+}

@@ -1,0 +1,140 @@
+//! The per-environment part of sit_down: scene, hybrid RSI resets, termination and success.
+
+use crate::config::SitDownConfig;
+use crate::mask::ChairMask;
+use crate::rewards::CHAIR;
+use crate::scene::{ChairPlacement, random_chair, random_size};
+use physhsi_core::env::{ResetConfig, default_state, reference_state};
+use physhsi_core::motion::features::ObjectPose;
+use physhsi_core::motion::library::MotionLib;
+use physhsi_core::motion::rsi::RsiSampler;
+use physhsi_core::sim::{ObjectId, World};
+use physhsi_core::task::{Mask, Snapshot, TaskEnv, Termination};
+use physhsi_math::{Quat, Vec3, euler_xyz, heading, wrap_angle};
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use std::sync::Arc;
+
+/// Info values sit_down reports every step.
+pub const INFO_NAMES: [&str; 3] = ["success", "chair_distance", "reference_reset"];
+
+/// The robot's default start: pelvis above the origin, facing −x (the release's yaw 180°).
+fn default_root(height: f32) -> (Vec3, Quat) {
+    (Vec3::new(0.0, 0.0, height), Quat::from_axis_angle(&nalgebra::Vector3::z_axis(), std::f32::consts::PI))
+}
+
+/// The reference motions and how resets use them.
+pub struct Motion {
+    /// The motion library of the task's skills.
+    pub lib: Arc<MotionLib>,
+    /// Skill sampler for reference-state resets.
+    pub rsi: RsiSampler,
+    /// Index of the sitDown skill in the library.
+    pub sit_skill: Option<usize>,
+}
+
+/// One sit_down environment.
+pub struct SitDownEnv {
+    cfg: SitDownConfig,
+    reset_cfg: ResetConfig,
+    motion: Option<Arc<Motion>>,
+    chair: Option<ObjectId>,
+    placement: ChairPlacement,
+    mask: ChairMask,
+    reference_reset: bool,
+}
+
+impl SitDownEnv {
+    /// An environment with `cfg`; `motion` enables reference-state resets.
+    pub fn new(cfg: SitDownConfig, reset_cfg: ResetConfig, motion: Option<Arc<Motion>>) -> Self {
+        let mask = ChairMask::new(cfg.mask.clone());
+        let placement = ChairPlacement { seat: Vec3::new(2.0, 0.0, 0.45), yaw: 0.0, size: [0.4, 0.4] };
+        Self { cfg, reset_cfg, motion, chair: None, placement, mask, reference_reset: false }
+    }
+
+    fn place_chair(&mut self, world: &mut World) -> anyhow::Result<()> {
+        let id = self.chair.ok_or_else(|| anyhow::anyhow!("sit_down: the chair was never built"))?;
+        let t = self.cfg.scene.thickness;
+        world.set_object_half_extents(id, self.placement.half_extents(t))?;
+        let zero = Vec3::zeros();
+        world.set_object_pose(id, self.placement.box_centre(t), self.placement.rotation(), zero, zero)?;
+        Ok(())
+    }
+
+    /// Whether `s` meets the paper's success test.
+    pub fn succeeded(&self, s: &Snapshot) -> bool {
+        let Some((seat, chair_yaw)) = seat_of(s) else { return false };
+        let close = (s.links.pelvis_contact.pos - seat).norm() < self.cfg.success.distance;
+        let aligned = wrap_angle(heading(&s.base.rot) - chair_yaw).abs() < self.cfg.success.heading_deg.to_radians();
+        close && aligned
+    }
+}
+
+fn seat_of(s: &Snapshot) -> Option<(Vec3, f32)> {
+    let c = s.object(CHAIR)?;
+    Some((c.pose.pos + c.pose.rot.transform_vector(&Vec3::new(0.0, 0.0, c.half_extents.z)), heading(&c.pose.rot)))
+}
+
+impl TaskEnv for SitDownEnv {
+    fn build_scene(&mut self, world: &mut World) -> anyhow::Result<()> {
+        let t = self.cfg.scene.thickness;
+        let p = self.placement;
+        self.chair = Some(world.add_static_box(CHAIR, p.half_extents(t), p.box_centre(t), p.rotation())?);
+        Ok(())
+    }
+
+    fn reset(&mut self, world: &mut World, rng: &mut ChaCha8Rng) -> anyhow::Result<()> {
+        let motion = self.motion.clone();
+        self.reference_reset = motion.is_some() && rng.random::<f32>() < self.cfg.rsi.reference_probability;
+        let robot = match (&motion, self.reference_reset) {
+            (Some(m), true) => {
+                let drawn = m.rsi.sample(&m.lib, rng);
+                let state = reference_state(world, &drawn.state, Vec3::zeros(), &self.reset_cfg, rng);
+                let from_clip = (Some(drawn.skill) == m.sit_skill).then_some(drawn.state.object).flatten();
+                self.placement = match from_clip {
+                    // The scene after the sampled phase: the chair where the clip sits.
+                    Some(chair) => ChairPlacement {
+                        seat: chair.pos,
+                        yaw: heading(&chair.rot),
+                        size: random_size(&self.cfg.scene, rng),
+                    },
+                    None => random_chair(&self.cfg.scene, [state.root_pos.x, state.root_pos.y], rng),
+                };
+                state
+            }
+            _ => {
+                let (pos, rot) = default_root(world.config().default_root_height);
+                self.placement = random_chair(&self.cfg.scene, [pos.x, pos.y], rng);
+                default_state(world, pos, rot, &self.reset_cfg, rng)
+            }
+        };
+        world.write_robot_state(&robot)?;
+        self.place_chair(world)
+    }
+
+    fn observed_objects(&mut self) -> Vec<(&str, &mut dyn Mask)> {
+        vec![(CHAIR, &mut self.mask as &mut dyn Mask)]
+    }
+
+    fn amp_object(&self, s: &Snapshot) -> Option<ObjectPose> {
+        let (seat, yaw) = seat_of(s)?;
+        Some(ObjectPose { pos: seat, rot: Quat::from_axis_angle(&nalgebra::Vector3::z_axis(), yaw) })
+    }
+
+    fn termination(&self, s: &Snapshot) -> Option<Termination> {
+        let (roll, pitch, _) = euler_xyz(&s.base.rot);
+        if roll.abs() > 0.5 || (pitch - 0.25).abs() > 0.85 {
+            Some("tilt")
+        } else if s.base.pos.z < 0.28 {
+            Some("pelvis_low")
+        } else {
+            None
+        }
+    }
+
+    fn info(&self, s: &Snapshot, out: &mut [f32]) {
+        out[0] = if self.succeeded(s) { 1.0 } else { 0.0 };
+        out[1] = seat_of(s).map_or(0.0, |(seat, _)| (seat - s.base.pos).xy().norm());
+        out[2] = if self.reference_reset { 1.0 } else { 0.0 };
+    }
+}

@@ -1,0 +1,126 @@
+//! The chair's training-time perception model: a coarse estimate until the robot is within the
+//! episode's tag distance, then the true pose; per-episode offsets and per-step noise on top.
+//!
+//! Coarse state (beyond the tag distance): position + per-episode offset, orientation = the world
+//! identity (what a user-given coarse position carries, paper §IV-A). Fine state: the true pose.
+//! Both get per-step position noise and a rotation by the per-episode offset and per-step noise
+//! rotations (spec §2.5, paper table "Object Localization").
+
+use crate::config::MaskConfig;
+use physhsi_core::task::{EstimateState, Mask, ObjectEstimate, Pose, Snapshot, estimate_in_base};
+use physhsi_math::{Quat, Vec3};
+use rand::{Rng, RngCore};
+
+/// Per-env chair mask.
+#[derive(Debug, Clone)]
+pub struct ChairMask {
+    cfg: MaskConfig,
+    tag_distance: f32,
+    coarse_offset: Vec3,
+    rotation_offset: Quat,
+}
+
+fn symmetric(rng: &mut dyn RngCore, half: f32) -> f32 {
+    if half > 0.0 { rng.random_range(-half..=half) } else { 0.0 }
+}
+
+fn random_rotation(rng: &mut dyn RngCore, max_deg: f32, positive_octant: bool) -> Quat {
+    let angle = symmetric(rng, max_deg.to_radians());
+    let mut axis = Vec3::new(rng.random::<f32>(), rng.random::<f32>(), rng.random::<f32>());
+    if !positive_octant {
+        axis = axis.map(|c| 2.0 * c - 1.0);
+    }
+    match nalgebra::Unit::try_new(axis, 1e-6) {
+        Some(axis) => Quat::from_axis_angle(&axis, angle),
+        None => Quat::identity(),
+    }
+}
+
+impl ChairMask {
+    /// A mask with `cfg`; call [`Mask::reset`] before use.
+    pub fn new(cfg: MaskConfig) -> Self {
+        Self { tag_distance: cfg.tag_distance[0], cfg, coarse_offset: Vec3::zeros(), rotation_offset: Quat::identity() }
+    }
+
+    /// The episode's tag distance.
+    pub fn tag_distance(&self) -> f32 {
+        self.tag_distance
+    }
+}
+
+impl Mask for ChairMask {
+    fn reset(&mut self, rng: &mut dyn RngCore) {
+        let [lo, hi] = self.cfg.tag_distance;
+        self.tag_distance = if hi > lo { rng.random_range(lo..=hi) } else { lo };
+        self.coarse_offset = Vec3::new(
+            symmetric(rng, self.cfg.coarse_offset_xy),
+            symmetric(rng, self.cfg.coarse_offset_xy),
+            symmetric(rng, self.cfg.coarse_offset_z),
+        );
+        self.rotation_offset = random_rotation(rng, self.cfg.rotation_offset_deg, self.cfg.positive_octant_axes);
+    }
+
+    fn perceive(&mut self, s: &Snapshot, truth: &Pose, rng: &mut dyn RngCore) -> ObjectEstimate {
+        let d_xy = (truth.pos - s.base.pos).xy().norm();
+        let (mut pose, state) = if d_xy >= self.tag_distance {
+            (Pose::new(truth.pos + self.coarse_offset, Quat::identity()), EstimateState::Coarse)
+        } else {
+            (*truth, EstimateState::Fine)
+        };
+        let n = self.cfg.position_noise;
+        pose.pos += Vec3::new(symmetric(rng, n), symmetric(rng, n), symmetric(rng, n));
+        let noise = random_rotation(rng, self.cfg.rotation_noise_deg, self.cfg.positive_octant_axes);
+        pose.rot = pose.rot * self.rotation_offset * noise;
+        estimate_in_base(s, &pose, state, 0.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::SitDownConfig;
+    use physhsi_core::Profile;
+    use physhsi_core::task::test_support::resting_snapshot;
+    use rand::SeedableRng;
+
+    fn quiet(cfg: &MaskConfig) -> MaskConfig {
+        MaskConfig { position_noise: 0.0, rotation_noise_deg: 0.0, rotation_offset_deg: 0.0, ..cfg.clone() }
+    }
+
+    #[test]
+    fn far_chairs_are_coarse_with_identity_orientation_and_near_ones_fine() {
+        let cfg = quiet(&SitDownConfig::for_profile(Profile::Paper).mask);
+        let mut mask = ChairMask::new(cfg);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+        mask.reset(&mut rng);
+        let s = resting_snapshot();
+        let yawed = Quat::from_axis_angle(&nalgebra::Vector3::z_axis(), 1.0);
+        let far = Pose::new(Vec3::new(3.0, 0.0, 0.45), yawed);
+        let e = mask.perceive(&s, &far, &mut rng);
+        assert_eq!(e.state, EstimateState::Coarse);
+        assert!(e.pose.rotation.angle() < 1e-6, "coarse orientation is the world identity");
+        assert!((e.pose.translation.vector.x - 3.0).abs() <= 0.05 + 1e-6);
+        let near = Pose::new(Vec3::new(0.3, 0.0, 0.45), yawed);
+        let e = mask.perceive(&s, &near, &mut rng);
+        assert_eq!(e.state, EstimateState::Fine);
+        assert!((e.pose.rotation.angle() - 1.0).abs() < 1e-5);
+        assert!((e.pose.translation.vector - Vec3::new(0.3, 0.0, -0.35)).norm() < 1e-5);
+    }
+
+    #[test]
+    fn noise_and_offsets_stay_within_their_ranges() {
+        let cfg = SitDownConfig::for_profile(Profile::Official).mask;
+        let mut mask = ChairMask::new(cfg.clone());
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
+        let s = resting_snapshot();
+        let truth = Pose::new(Vec3::new(0.3, 0.0, 0.45), Quat::identity());
+        for _ in 0..200 {
+            mask.reset(&mut rng);
+            assert!((cfg.tag_distance[0]..=cfg.tag_distance[1]).contains(&mask.tag_distance()));
+            let e = mask.perceive(&s, &truth, &mut rng);
+            let err = e.pose.translation.vector - Vec3::new(0.3, 0.0, -0.35);
+            assert!(err.iter().all(|c| c.abs() <= cfg.position_noise + 1e-6), "{err:?}");
+            assert!(e.pose.rotation.angle() <= (cfg.rotation_offset_deg + cfg.rotation_noise_deg).to_radians() + 1e-5);
+        }
+    }
+}

@@ -1,0 +1,44 @@
+//! Tests of the `physhsi` binary: the built-in tasks are registered and usage errors exit with 2.
+
+use std::process::Command;
+
+fn physhsi() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_physhsi"))
+}
+
+#[test]
+fn every_built_in_task_is_registered_once() {
+    let out = physhsi().arg("list").output().unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    for task in ["sit_down"] {
+        assert_eq!(text.lines().filter(|l| l.split_whitespace().next() == Some(task)).count(), 1, "{text}");
+    }
+}
+
+#[test]
+fn usage_errors_exit_with_2() {
+    let out = physhsi().args(["run", "sit_down", "--mode", "fly"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let out = physhsi().args(["run", "sit_dwn", "--mode", "train"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("sit_down"));
+}
+
+#[test]
+fn bad_overrides_name_the_key_and_the_known_ones() {
+    let out = physhsi().args(["config", "sit_down", "--set", "learn.ppo.clipp=0.1"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("learn.ppo.clipp") && err.contains("clip"), "{err}");
+}
+
+#[test]
+fn the_effective_config_switches_with_the_profile() {
+    let paper = physhsi().args(["config", "sit_down"]).output().unwrap();
+    let official = physhsi().args(["config", "sit_down", "--profile", "official"]).output().unwrap();
+    assert!(paper.status.success() && official.status.success());
+    let (p, o) = (String::from_utf8_lossy(&paper.stdout), String::from_utf8_lossy(&official.stdout));
+    assert!(p.contains("profile = \"paper\"") && o.contains("profile = \"official\""));
+    assert!(p.contains("history_length = 5") && o.contains("history_length = 6"), "{p}\n{o}");
+}
