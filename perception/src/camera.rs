@@ -74,12 +74,7 @@ impl PinholeCamera {
 
     /// The paper's D455: 640×480 with 86° × 57°.
     pub fn d455() -> Self {
-        let camera = Self::from_fov(
-            640,
-            480,
-            D455_HFOV_DEG.to_radians(),
-            D455_VFOV_DEG.to_radians(),
-        );
+        let camera = Self::from_fov(640, 480, D455_HFOV_DEG.to_radians(), D455_VFOV_DEG.to_radians());
         camera.expect("the D455 constants are a valid camera")
     }
 
@@ -111,9 +106,7 @@ impl PinholeCamera {
     /// Projects a point given in the optical frame to pixel coordinates, or `None` when it is
     /// not in front of the camera (z ≤ 0). The pixel may fall outside the image.
     pub fn project(&self, p: &Point3<f32>) -> Option<Point2<f32>> {
-        (p.z > 0.0).then(|| {
-            Point2::new(self.fx * p.x / p.z + self.cx, self.fy * p.y / p.z + self.cy)
-        })
+        (p.z > 0.0).then(|| Point2::new(self.fx * p.x / p.z + self.cx, self.fy * p.y / p.z + self.cy))
     }
 
     /// The viewing ray through pixel coordinates `(u, v)` in the optical frame, scaled to z = 1.
@@ -146,18 +139,12 @@ pub struct CameraMount {
 impl CameraMount {
     /// The paper's bracket: offset (0.08, 0.01, 0.40) m, pitch ≈ 40°.
     pub fn paper() -> Self {
-        Self {
-            offset: Vector3::new(0.08, 0.01, 0.40),
-            pitch: 40f32.to_radians(),
-        }
+        Self { offset: Vector3::new(0.08, 0.01, 0.40), pitch: 40f32.to_radians() }
     }
 
     /// The release's `d455_link`: offset (0.081719, 0.009997, 0.400382) m, pitch 0.8604 rad (49.3°).
     pub fn release() -> Self {
-        Self {
-            offset: Vector3::new(0.081719, 0.009997, 0.400382),
-            pitch: 0.8604,
-        }
+        Self { offset: Vector3::new(0.081719, 0.009997, 0.400382), pitch: 0.8604 }
     }
 
     /// `T_torso^c`: the optical frame's pose in `torso_link`.

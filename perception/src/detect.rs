@@ -31,9 +31,7 @@ impl GrayImage {
     /// Wraps a pixel buffer of `width × height` bytes.
     pub fn new(width: u32, height: u32, pixels: Vec<u8>) -> Result<Self, PerceptionError> {
         if width == 0 || height == 0 {
-            return Err(PerceptionError::InvalidImage {
-                reason: format!("{width}×{height} has no pixels"),
-            });
+            return Err(PerceptionError::InvalidImage { reason: format!("{width}×{height} has no pixels") });
         }
         let expected = width as usize * height as usize;
         if pixels.len() != expected {
@@ -44,11 +42,7 @@ impl GrayImage {
                 ),
             });
         }
-        Ok(Self {
-            width,
-            height,
-            pixels,
-        })
+        Ok(Self { width, height, pixels })
     }
 
     /// Width in pixels.
@@ -108,7 +102,7 @@ impl DetectorBackend {
 }
 
 enum Backend {
-    Kornia(kornia::KorniaBackend),
+    Kornia(Box<kornia::KorniaBackend>),
     AprilTagC(c_lib::CBackend),
 }
 
@@ -133,23 +127,14 @@ impl std::fmt::Debug for TagDetector {
 impl TagDetector {
     /// Builds a detector for images of `camera`'s size and tags whose black square measures
     /// `tag_size` metres.
-    pub fn new(
-        kind: DetectorBackend,
-        camera: PinholeCamera,
-        tag_size: f32,
-    ) -> Result<Self, PerceptionError> {
+    pub fn new(kind: DetectorBackend, camera: PinholeCamera, tag_size: f32) -> Result<Self, PerceptionError> {
         let camera = camera.validated()?;
         let tag_size = require_positive("tag size", tag_size)?;
         let backend = match kind {
-            DetectorBackend::Kornia => Backend::Kornia(kornia::KorniaBackend::new(&camera)?),
+            DetectorBackend::Kornia => Backend::Kornia(Box::new(kornia::KorniaBackend::new(&camera)?)),
             DetectorBackend::AprilTagC => Backend::AprilTagC(c_lib::CBackend::new()?),
         };
-        Ok(Self {
-            backend,
-            kind,
-            camera,
-            tag_size,
-        })
+        Ok(Self { backend, kind, camera, tag_size })
     }
 
     /// Which library this detector uses.

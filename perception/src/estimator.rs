@@ -98,20 +98,12 @@ pub const GRASP_DISTANCE_RELEASE: f32 = 0.65;
 impl EstimatorConfig {
     /// Paper values: ε = 0.6 m, 2 s of odometry history.
     pub fn paper(motion: ObjectMotion, tag_in_object: Pose) -> Self {
-        Self {
-            motion,
-            grasp_distance: GRASP_DISTANCE_PAPER,
-            tag_in_object,
-            odometry_window: 2.0,
-        }
+        Self { motion, grasp_distance: GRASP_DISTANCE_PAPER, tag_in_object, odometry_window: 2.0 }
     }
 
     /// Release values: ε = 0.65 m.
     pub fn release(motion: ObjectMotion, tag_in_object: Pose) -> Self {
-        Self {
-            grasp_distance: GRASP_DISTANCE_RELEASE,
-            ..Self::paper(motion, tag_in_object)
-        }
+        Self { grasp_distance: GRASP_DISTANCE_RELEASE, ..Self::paper(motion, tag_in_object) }
     }
 }
 
@@ -203,22 +195,13 @@ impl CoarseToFineEstimator {
     ) -> Result<(), PerceptionError> {
         let previous = self.last_frame.unwrap_or(self.start);
         if !stamp.is_finite() || stamp < previous {
-            return Err(PerceptionError::NonMonotonicStamp {
-                what: "camera frame",
-                previous,
-                got: stamp,
-            });
+            return Err(PerceptionError::NonMonotonicStamp { what: "camera frame", previous, got: stamp });
         }
         let camera_in_base = require_finite("camera pose (forward kinematics)", camera_in_base)?;
-        let tag_in_camera = tag_in_camera
-            .map(|t| require_finite("tag pose from the detector", t))
-            .transpose()?;
+        let tag_in_camera =
+            tag_in_camera.map(|t| require_finite("tag pose from the detector", t)).transpose()?;
         self.last_frame = Some(stamp);
-        self.pending.push_back(Frame {
-            stamp,
-            camera_in_base,
-            tag_in_camera,
-        });
+        self.pending.push_back(Frame { stamp, camera_in_base, tag_in_camera });
         self.apply_covered_frames();
         Ok(())
     }
@@ -252,9 +235,7 @@ impl CoarseToFineEstimator {
             self.anchor = Some(FineAnchor {
                 stamp: frame.stamp,
                 base_in_base_0,
-                object_in_base: frame.camera_in_base
-                    * tag_in_camera
-                    * self.config.tag_in_object.inverse(),
+                object_in_base: frame.camera_in_base * tag_in_camera * self.config.tag_in_object.inverse(),
             });
         }
     }
@@ -280,35 +261,21 @@ impl CoarseToFineEstimator {
         let since_anchor = relative(&anchor.base_in_base_0, &base_in_base_0);
         let pose = propagate_fine(&since_anchor, &Pose::identity(), &anchor.object_in_base);
         if self.detected_in_last_frame {
-            return Ok(ObjectEstimate {
-                pose,
-                state: EstimateState::Fine,
-                age,
-            });
+            return Ok(ObjectEstimate { pose, state: EstimateState::Fine, age });
         }
         let within_grasp = pose.translation.vector.xy().norm() < self.config.grasp_distance;
         if self.config.motion == ObjectMotion::Dynamic && (self.masked || within_grasp) {
             self.masked = true;
-            return Ok(ObjectEstimate {
-                pose: Pose::identity(),
-                state: EstimateState::Masked,
-                age,
-            });
+            return Ok(ObjectEstimate { pose: Pose::identity(), state: EstimateState::Masked, age });
         }
-        Ok(ObjectEstimate {
-            pose,
-            state: EstimateState::Propagated,
-            age,
-        })
+        Ok(ObjectEstimate { pose, state: EstimateState::Propagated, age })
     }
 
     fn odometry_at(&self, stamp: f64, what: &'static str) -> Result<Pose, PerceptionError> {
-        self.odometry
-            .pose_at(stamp)
-            .ok_or(PerceptionError::InvalidParameter {
-                field: what,
-                value: format!("t = {stamp} s"),
-                expected: "at least one odometry sample before the first frame or query",
-            })
+        self.odometry.pose_at(stamp).ok_or(PerceptionError::InvalidParameter {
+            field: what,
+            value: format!("t = {stamp} s"),
+            expected: "at least one odometry sample before the first frame or query",
+        })
     }
 }

@@ -54,10 +54,7 @@ impl OdometryHistory {
                 expected: "a finite duration > 0 s",
             });
         }
-        Ok(Self {
-            window,
-            samples: VecDeque::new(),
-        })
+        Ok(Self { window, samples: VecDeque::new() })
     }
 
     /// Appends a sample; its timestamp must be later than the newest one.

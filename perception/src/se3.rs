@@ -99,10 +99,7 @@ pub(crate) mod tests {
                 x * x + y * y + z * z + w * w > 0.05
             })
             .prop_map(|((px, py, pz), (x, y, z, w))| {
-                pose_from(
-                    Vector3::new(px, py, pz),
-                    physhsi_math::quat_from_xyzw([x, y, z, w]),
-                )
+                pose_from(Vector3::new(px, py, pz), physhsi_math::quat_from_xyzw([x, y, z, w]))
             })
     }
 

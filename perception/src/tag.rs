@@ -42,17 +42,9 @@ pub struct Tag36h11 {
 impl Tag36h11 {
     /// Loads the family's code words and bit layout.
     pub fn new() -> Result<Self, PerceptionError> {
-        let family = kornia_apriltag::family::TagFamily::tag36_h11().map_err(|e| {
-            PerceptionError::Detector {
-                backend: "kornia-apriltag",
-                reason: e.to_string(),
-            }
-        })?;
-        Ok(Self {
-            codes: family.code_data,
-            bit_x: family.bit_x,
-            bit_y: family.bit_y,
-        })
+        let family = kornia_apriltag::family::TagFamily::tag36_h11()
+            .map_err(|e| PerceptionError::Detector { backend: "kornia-apriltag", reason: e.to_string() })?;
+        Ok(Self { codes: family.code_data, bit_x: family.bit_x, bit_y: family.bit_y })
     }
 
     /// Number of tags in the family (587).
@@ -70,10 +62,7 @@ impl Tag36h11 {
         let code = *self
             .codes
             .get(id as usize)
-            .ok_or(PerceptionError::UnknownTagId {
-                id,
-                count: self.codes.len(),
-            })?;
+            .ok_or(PerceptionError::UnknownTagId { id, count: self.codes.len() })?;
         let nbits = self.bit_x.len();
         let mut cells = [[false; TOTAL_CELLS]; TOTAL_CELLS];
         for (i, row) in cells.iter_mut().enumerate() {
@@ -103,10 +92,7 @@ impl TagLayout {
     /// A tag, rejecting a non-positive size (the id is checked against the family when the
     /// texture is built).
     pub fn new(id: u32, size: f32) -> Result<Self, PerceptionError> {
-        Ok(Self {
-            id,
-            size: require_positive("tag size", size)?,
-        })
+        Ok(Self { id, size: require_positive("tag size", size)? })
     }
 
     /// Edge of the whole printed texture, white border included (metres).
@@ -117,12 +103,7 @@ impl TagLayout {
     /// The four corners of the black square in the tag frame, counter-clockwise from the front.
     pub fn corners(&self) -> [Point3<f32>; 4] {
         let h = 0.5 * self.size;
-        [
-            Point3::new(-h, -h, 0.0),
-            Point3::new(h, -h, 0.0),
-            Point3::new(h, h, 0.0),
-            Point3::new(-h, h, 0.0),
-        ]
+        [Point3::new(-h, -h, 0.0), Point3::new(h, -h, 0.0), Point3::new(h, h, 0.0), Point3::new(-h, h, 0.0)]
     }
 
     /// The corners in another frame, given the tag's pose in it.
@@ -152,12 +133,12 @@ mod tests {
         assert_eq!(family.len(), 587);
         let a = family.cells(0).unwrap();
         let b = family.cells(1).unwrap();
-        for k in 0..TOTAL_CELLS {
-            assert!(a[0][k] && a[9][k] && a[k][0] && a[k][9], "white outer ring");
-        }
-        for k in 1..9 {
-            assert!(!a[1][k] && !a[8][k] && !a[k][1] && !a[k][8], "black inner ring");
-        }
+        let ring = |r: usize| {
+            (r..TOTAL_CELLS - r)
+                .flat_map(move |k| [(r, k), (TOTAL_CELLS - 1 - r, k), (k, r), (k, TOTAL_CELLS - 1 - r)])
+        };
+        assert!(ring(0).all(|(i, j)| a[i][j]), "white outer ring");
+        assert!(ring(1).all(|(i, j)| !a[i][j]), "black inner ring");
         assert_ne!(a, b);
         let white: usize = a.iter().flatten().filter(|&&c| c).count();
         // 36 outer cells white, plus between 1 and 35 white data bits.

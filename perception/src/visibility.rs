@@ -96,22 +96,16 @@ pub fn tag_visibility(
     params: &VisibilityParams,
 ) -> Visibility {
     let centre = Point3::from(corners.iter().map(|c| c.coords).sum::<Vector3<f32>>() / 4.0);
-    let normal = (corners[1] - corners[0])
-        .cross(&(corners[3] - corners[0]))
-        .normalize();
+    let normal = (corners[1] - corners[0]).cross(&(corners[3] - corners[0])).normalize();
     let to_camera = (camera_in_world.translation.vector - centre.coords).normalize();
     let facing = normal.dot(&to_camera) > params.facing_cos;
 
     let local = corners.map(|c| camera_in_world.inverse_transform_point(&c));
     let (half_h, half_v) = (0.5 * params.hfov, 0.5 * params.vfov);
-    let in_fov = local.iter().all(|p| {
-        p.z > params.min_depth && p.x.atan2(p.z).abs() < half_h && p.y.atan2(p.z).abs() < half_v
-    });
+    let in_fov = local
+        .iter()
+        .all(|p| p.z > params.min_depth && p.x.atan2(p.z).abs() < half_h && p.y.atan2(p.z).abs() < half_v);
     let mean = local.iter().map(|p| p.coords).sum::<Vector3<f32>>() / 4.0;
     let in_range = mean.norm() < params.max_distance;
-    Visibility {
-        facing,
-        in_fov,
-        in_range,
-    }
+    Visibility { facing, in_fov, in_range }
 }

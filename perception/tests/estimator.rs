@@ -2,9 +2,7 @@
 //! odometry (with and without drift), static/dynamic switching at ε, and bad inputs.
 
 use nalgebra::{UnitQuaternion, Vector3};
-use physhsi_perception::estimator::{
-    CoarseToFineEstimator, EstimateState, EstimatorConfig, ObjectMotion,
-};
+use physhsi_perception::estimator::{CoarseToFineEstimator, EstimateState, EstimatorConfig, ObjectMotion};
 use physhsi_perception::odometry::OdometrySample;
 use physhsi_perception::se3::{Pose, pose_from, position_error, relative, rotation_error};
 
@@ -14,10 +12,7 @@ fn yaw(deg: f32) -> UnitQuaternion<f32> {
 
 /// The camera 0.4 m above and slightly ahead of the base, looking forward.
 fn camera_in_base() -> Pose {
-    pose_from(
-        Vector3::new(0.1, 0.0, 0.4),
-        physhsi_perception::camera::link_to_optical(),
-    )
+    pose_from(Vector3::new(0.1, 0.0, 0.4), physhsi_perception::camera::link_to_optical())
 }
 
 /// Tag 0.2 m above the object origin, face up.
@@ -50,9 +45,7 @@ impl World {
         let odom = OdometrySample::new(t, drift * base).unwrap();
         self.estimator.push_odometry(odom).unwrap();
         let tag = relative(&(base * camera_in_base()), &(self.object * tag_in_object()));
-        self.estimator
-            .push_frame(t, &camera_in_base(), detect.then_some(&tag))
-            .unwrap();
+        self.estimator.push_frame(t, &camera_in_base(), detect.then_some(&tag)).unwrap();
     }
 
     fn truth(&self, base: &Pose) -> Pose {
@@ -127,7 +120,10 @@ fn drop_out_error_is_bounded_by_the_odometry_drift() {
 }
 
 /// Detect once at 1.5 m, then walk straight at the object without the tag.
-fn approach(motion: ObjectMotion, config: fn(ObjectMotion, Pose) -> EstimatorConfig) -> Vec<(f32, EstimateState)> {
+fn approach(
+    motion: ObjectMotion,
+    config: fn(ObjectMotion, Pose) -> EstimatorConfig,
+) -> Vec<(f32, EstimateState)> {
     let mut w = World::new(motion, config);
     let object_xy = w.object.translation.vector.xy();
     let dir = object_xy.normalize();
@@ -160,10 +156,7 @@ fn dynamic_object_is_masked_below_epsilon_until_seen_again_static_never() {
     let states: Vec<_> = dynamic.iter().map(|(_, s)| *s).collect();
     // ε = 0.6: propagated at 1.0, 0.7, 0.62; masked from 0.58 on, also when the estimate says
     // it moves away (the carried box moves with the robot); fine again at the next detection.
-    assert_eq!(
-        states,
-        [Propagated, Propagated, Propagated, Masked, Masked, Masked, Masked, Fine]
-    );
+    assert_eq!(states, [Propagated, Propagated, Propagated, Masked, Masked, Masked, Masked, Fine]);
     let release = approach(ObjectMotion::Dynamic, EstimatorConfig::release);
     assert_eq!(release[2].1, Masked, "ε = 0.65 masks at 0.62 m");
     assert_eq!(release[1].1, Propagated);
@@ -212,9 +205,7 @@ fn bad_inputs_give_clear_errors() {
     assert!(w.estimator.estimate(-1.0).is_err());
     assert!(w.estimator.estimate(f64::NAN).is_err());
     let cfg = EstimatorConfig::paper(ObjectMotion::Dynamic, Pose::identity());
-    let err = CoarseToFineEstimator::new(cfg, Vector3::new(f32::NAN, 0.0, 0.0), 0.0)
-        .unwrap_err()
-        .to_string();
+    let err = CoarseToFineEstimator::new(cfg, Vector3::new(f32::NAN, 0.0, 0.0), 0.0).unwrap_err().to_string();
     assert!(err.contains("coarse object position"), "{err}");
     let bad = EstimatorConfig { grasp_distance: -0.1, ..cfg };
     assert!(CoarseToFineEstimator::new(bad, Vector3::zeros(), 0.0).is_err());

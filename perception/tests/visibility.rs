@@ -30,14 +30,7 @@ fn check(centre: [f32; 3], yaw: f32) -> Visibility {
 }
 
 fn expect(v: Visibility, facing: bool, in_fov: bool, in_range: bool) {
-    assert_eq!(
-        v,
-        Visibility {
-            facing,
-            in_fov,
-            in_range
-        }
-    );
+    assert_eq!(v, Visibility { facing, in_fov, in_range });
     assert_eq!(v.visible(), facing && in_fov && in_range);
 }
 

@@ -143,7 +143,7 @@ mod tests {
 
     #[test]
     fn elu_is_continuous_and_negative_saturating() {
-        assert_eq!(Activation::Elu.value(0.0), 0.0);
-        assert!((Activation::Elu.value(-20.0) + 1.0).abs() < 1e-6);
+        assert_eq!(Activation::Elu.value(0.0f32), 0.0);
+        assert!((Activation::Elu.value(-20.0f32) + 1.0).abs() < 1e-6);
     }
 }

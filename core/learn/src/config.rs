@@ -13,16 +13,7 @@ use crate::activation::Activation;
 use crate::error::LearnError;
 use crate::losses::DiscObjective;
 
-/// Which set of defaults applies.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum Profile {
-    /// The paper's values (physhsi.tex, appendix "Hyperparameters").
-    #[default]
-    Paper,
-    /// The released code's values where they differ.
-    Official,
-}
+pub use physhsi_profile::Profile;
 
 /// Everything the learner needs to know.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

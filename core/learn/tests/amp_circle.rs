@@ -7,8 +7,8 @@
 //! (starts at radius U(0.5, 1.5), so part of the error is the approach to the circle).
 //! Bounds: radial |‖p‖ − 1| < 0.25 and speed |‖v‖ − 1| < 0.25 after 100 iterations
 //! (64 envs × 40 steps). Measured (paper objective, BCE + softplus reward, w_gp 1.0): radial
-//! 0.216, speed 0.154; with style weight 0: radial 1.964, speed 0.463 (bound: radial > 0.5).
-//! The release's least-squares objective (w_gp 0.5), 80 iterations: radial 0.132, speed 0.082
+//! 0.162, speed 0.157; with style weight 0: radial 1.170, speed 0.680 (bound: radial > 0.5).
+//! The release's least-squares objective (w_gp 0.5), 80 iterations: radial 0.127, speed 0.077
 //! (ignored test, run with `cargo test -p physhsi-learn --test amp_circle -- --ignored`).
 
 mod common;

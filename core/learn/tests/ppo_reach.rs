@@ -5,7 +5,7 @@
 //! step, 25 steps). Threshold: mean episode return of the last 5 of 60 iterations > −8 (the
 //! untrained policy gets ≈ −20, measured −19.6 to −21.1; trained runs measured −4.1 to −4.3) and
 //! a mean goal distance < 0.15 after 24 deterministic steps on 256 fresh envs (measured
-//! 0.003–0.011).
+//! 0.004–0.008).
 
 mod common;
 

@@ -2,8 +2,9 @@
 //!
 //! The file is written under a hidden temporary name next to the destination
 //! (`.<name>.<random>.partial`) and renamed onto the destination by [`Recorder::finish`]. A
-//! recorder dropped without `finish` (an error, a panic, a crash) deletes its temporary file and
-//! never touches the destination, so a file at the destination is always complete.
+//! recorder dropped without `finish` (an error, a panic) deletes its temporary file; after a hard
+//! kill or power loss the hidden `.partial` file may remain, but the destination is never
+//! touched, so a file at the destination is always complete.
 
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::io::BufWriter;

@@ -81,12 +81,7 @@ impl std::fmt::Display for BenchReport {
             self.c_lib_detected,
             self.frames
         )?;
-        write!(
-            f,
-            "  speed vs C: {:.2}× ({:.0} frames/s)",
-            self.speed_ratio_vs_c_lib,
-            1000.0 / self.ms_median
-        )
+        write!(f, "  speed vs C: {:.2}× ({:.0} frames/s)", self.speed_ratio_vs_c_lib, 1000.0 / self.ms_median)
     }
 }
 
@@ -121,10 +116,8 @@ fn make_frames(args: &BenchArgs, camera: &PinholeCamera) -> anyhow::Result<Vec<F
                 rng.random_range(-0.7f32..0.7),
             );
             let box_pose = pose_from(Vector3::zeros(), turn * facing);
-            let box_pose = pose_from(
-                centre - box_pose.rotation * tag_in_box.translation.vector,
-                box_pose.rotation,
-            );
+            let box_pose =
+                pose_from(centre - box_pose.rotation * tag_in_box.translation.vector, box_pose.rotation);
             let scene = Scene {
                 background: 190,
                 planes: vec![ScenePlane::ground()],
@@ -137,10 +130,7 @@ fn make_frames(args: &BenchArgs, camera: &PinholeCamera) -> anyhow::Result<Vec<F
             }
             .validated()?;
             let image = renderer.render(&scene, &camera_world, &mut rng)?;
-            Ok(Frame {
-                image,
-                tag_in_camera: relative(&camera_world, &(box_pose * tag_in_box)),
-            })
+            Ok(Frame { image, tag_in_camera: relative(&camera_world, &(box_pose * tag_in_box)) })
         })
         .collect()
 }
@@ -161,8 +151,7 @@ fn time_frame(
     let ms = t0.elapsed().as_secs_f64() * 1e3;
     std::hint::black_box(estimate);
     let err = found.map(|d| {
-        1e3 * (d.tag_in_camera.translation.vector - frame.tag_in_camera.translation.vector).norm()
-            as f64
+        1e3 * (d.tag_in_camera.translation.vector - frame.tag_in_camera.translation.vector).norm() as f64
     });
     Ok((ms, err))
 }
@@ -183,10 +172,8 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<BenchReport> {
     }
     let camera = PinholeCamera::d455();
     let frames = make_frames(args, &camera)?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .context("cannot build a one-thread pool")?;
+    let pool =
+        rayon::ThreadPoolBuilder::new().num_threads(1).build().context("cannot build a one-thread pool")?;
     pool.install(|| {
         let mut rust = TagDetector::new(DetectorBackend::Kornia, camera, TAG_SIZE)?;
         let mut c = TagDetector::new(DetectorBackend::AprilTagC, camera, TAG_SIZE)?;

@@ -43,11 +43,7 @@ pub struct StudyArgs {
 impl StudyArgs {
     /// The study configuration these options select.
     pub fn config(&self) -> anyhow::Result<StudyConfig> {
-        let base = if self.official {
-            StudyConfig::official()
-        } else {
-            StudyConfig::paper()
-        };
+        let base = if self.official { StudyConfig::official() } else { StudyConfig::paper() };
         let config = StudyConfig {
             trials: self.trials,
             seed: self.seed,

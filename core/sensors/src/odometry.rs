@@ -12,10 +12,10 @@
 //! per horizontal axis, 0.005 m/√s vertically and 0.1°/√s (0.00175 rad/√s) of yaw; odometry at the
 //! Mid-360's 10 Hz scan rate with 30 ms of processing latency. All of these are configurable.
 
+use nalgebra::{UnitQuaternion, Vector3};
 use physhsi_perception::PerceptionError;
 use physhsi_perception::odometry::OdometrySample;
 use physhsi_perception::se3::{Pose, pose_from, relative, require_finite};
-use nalgebra::{UnitQuaternion, Vector3};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 use std::collections::VecDeque;
@@ -51,21 +51,12 @@ impl Default for OdometryNoise {
 impl OdometryNoise {
     /// Perfect odometry at `rate_hz` without latency.
     pub fn exact(rate_hz: f64) -> Self {
-        Self {
-            rate_hz,
-            latency_s: 0.0,
-            position_walk: 0.0,
-            vertical_walk: 0.0,
-            yaw_walk: 0.0,
-        }
+        Self { rate_hz, latency_s: 0.0, position_walk: 0.0, vertical_walk: 0.0, yaw_walk: 0.0 }
     }
 
     fn validated(self) -> Result<Self, PerceptionError> {
-        let bad = |field, value: String, expected| PerceptionError::InvalidParameter {
-            field,
-            value,
-            expected,
-        };
+        let bad =
+            |field, value: String, expected| PerceptionError::InvalidParameter { field, value, expected };
         if !(self.rate_hz.is_finite() && self.rate_hz > 0.0) {
             return Err(bad("odometry rate_hz", self.rate_hz.to_string(), "a rate > 0 Hz"));
         }
@@ -130,11 +121,7 @@ impl DriftingOdometry {
     /// then (oldest first). Call at the simulation rate (faster than the odometry rate): a sample
     /// is taken at the first call at or after each odometry period and stamped with that call's
     /// time.
-    pub fn step(
-        &mut self,
-        t: f64,
-        base_in_world: &Pose,
-    ) -> Result<Vec<OdometrySample>, PerceptionError> {
+    pub fn step(&mut self, t: f64, base_in_world: &Pose) -> Result<Vec<OdometrySample>, PerceptionError> {
         let base_in_world = require_finite("true base pose", base_in_world)?;
         if !t.is_finite() || self.last_stamp.is_some_and(|last| t < last) {
             return Err(PerceptionError::NonMonotonicStamp {
@@ -157,10 +144,7 @@ impl DriftingOdometry {
                 walk(self.noise.vertical_walk),
             );
             let yaw = walk(self.noise.yaw_walk);
-            let error = pose_from(
-                translation,
-                UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw),
-            );
+            let error = pose_from(translation, UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw));
             self.reported = self.reported * increment * error;
             self.last_true = truth;
             self.last_stamp = Some(t);

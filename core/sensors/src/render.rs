@@ -36,11 +36,7 @@ pub struct RenderOptions {
 impl Default for RenderOptions {
     /// 2×2 supersampling, σ = 2 grey levels of noise, no blur.
     fn default() -> Self {
-        Self {
-            supersampling: 2,
-            noise_sigma: 2.0,
-            blur_radius: 0,
-        }
+        Self { supersampling: 2, noise_sigma: 2.0, blur_radius: 0 }
     }
 }
 
@@ -87,11 +83,7 @@ impl Renderer {
                 expected: "a finite number ≥ 0 (grey levels)",
             });
         }
-        Ok(Self {
-            camera,
-            options,
-            family: Tag36h11::new()?,
-        })
+        Ok(Self { camera, options, family: Tag36h11::new()? })
     }
 
     /// The camera model.
@@ -108,11 +100,8 @@ impl Renderer {
         rng: &mut impl Rng,
     ) -> Result<GrayImage, PerceptionError> {
         let camera_in_world = require_finite("camera pose", camera_in_world)?;
-        let boxes = scene
-            .boxes
-            .iter()
-            .map(|b| self.prepare(b, &camera_in_world))
-            .collect::<Result<Vec<_>, _>>()?;
+        let boxes =
+            scene.boxes.iter().map(|b| self.prepare(b, &camera_in_world)).collect::<Result<Vec<_>, _>>()?;
         let (w, h) = (self.camera.width as usize, self.camera.height as usize);
         let n = self.options.supersampling;
         let mut pixels = vec![0f32; w * h];
@@ -192,12 +181,7 @@ impl Renderer {
                 }
             }
         }
-        Ok(PreparedBox {
-            source: b,
-            world_to_box: b.pose.inverse(),
-            tags,
-            bounds,
-        })
+        Ok(PreparedBox { source: b, world_to_box: b.pose.inverse(), tags, bounds })
     }
 
     fn shade_ray(
@@ -258,30 +242,18 @@ fn hit_plane(plane: &ScenePlane, origin: &Point3<f32>, dir: &Vector3<f32>) -> Op
 
 fn plane_shade(plane: &ScenePlane, p: &Point3<f32>) -> f32 {
     // Checker coordinates in a basis of the plane.
-    let helper = if plane.normal.x.abs() < 0.9 {
-        Vector3::x()
-    } else {
-        Vector3::y()
-    };
+    let helper = if plane.normal.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
     let a = plane.normal.cross(&helper).normalize();
     let b = plane.normal.cross(&a);
     let rel = p - plane.point;
     let i = (rel.dot(&a) / plane.checker).floor() as i64;
     let j = (rel.dot(&b) / plane.checker).floor() as i64;
-    let base = if (i + j).rem_euclid(2) == 0 {
-        plane.shade
-    } else {
-        plane.shade_dark
-    };
+    let base = if (i + j).rem_euclid(2) == 0 { plane.shade } else { plane.shade_dark };
     base as f32 * lambert(&plane.normal)
 }
 
 /// Slab test in the box frame: the entry distance and the outward normal of the entry face.
-fn hit_box(
-    half: &Vector3<f32>,
-    o: &Point3<f32>,
-    d: &Vector3<f32>,
-) -> Option<(f32, Vector3<f32>)> {
+fn hit_box(half: &Vector3<f32>, o: &Point3<f32>, d: &Vector3<f32>) -> Option<(f32, Vector3<f32>)> {
     let mut t_near = f32::NEG_INFINITY;
     let mut t_far = f32::INFINITY;
     let mut normal = Vector3::zeros();
@@ -323,17 +295,13 @@ fn box_blur(pixels: &mut [f32], w: usize, h: usize, r: usize) {
     let k = (2 * r + 1) as f32;
     for y in 0..h {
         for x in 0..w {
-            let s: f32 = (0..=2 * r)
-                .map(|i| pixels[y * w + (x + i).saturating_sub(r).min(w - 1)])
-                .sum();
+            let s: f32 = (0..=2 * r).map(|i| pixels[y * w + (x + i).saturating_sub(r).min(w - 1)]).sum();
             tmp[y * w + x] = s / k;
         }
     }
     for y in 0..h {
         for x in 0..w {
-            let s: f32 = (0..=2 * r)
-                .map(|i| tmp[(y + i).saturating_sub(r).min(h - 1) * w + x])
-                .sum();
+            let s: f32 = (0..=2 * r).map(|i| tmp[(y + i).saturating_sub(r).min(h - 1) * w + x]).sum();
             pixels[y * w + x] = s / k;
         }
     }

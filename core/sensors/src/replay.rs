@@ -21,9 +21,7 @@ use anyhow::Context;
 use nalgebra::Vector3;
 use physhsi_perception::camera::{CameraMount, PinholeCamera};
 use physhsi_perception::detect::{DetectorBackend, GrayImage, TagDetector};
-use physhsi_perception::estimator::{
-    CoarseToFineEstimator, EstimatorConfig, ObjectEstimate, ObjectMotion,
-};
+use physhsi_perception::estimator::{CoarseToFineEstimator, EstimatorConfig, ObjectEstimate, ObjectMotion};
 use physhsi_perception::odometry::OdometrySample;
 use physhsi_perception::se3::{Pose, relative};
 use physhsi_record::messages::{CameraCalibration, Odometry, RawImage};
@@ -178,17 +176,9 @@ pub fn default_output(log: &Path) -> PathBuf {
 pub fn replay(args: &ReplayArgs) -> anyhow::Result<Vec<(f64, ObjectEstimate)>> {
     let (events, calibration) = read_log(args)?;
     let camera = calibration.unwrap_or_else(PinholeCamera::d455);
-    let mount = if args.official {
-        CameraMount::release()
-    } else {
-        CameraMount::paper()
-    };
+    let mount = if args.official { CameraMount::release() } else { CameraMount::paper() };
     let camera_in_base = mount.camera_in_base(&torso_in_base_neutral());
-    let motion = if args.dynamic {
-        ObjectMotion::Dynamic
-    } else {
-        ObjectMotion::Static
-    };
+    let motion = if args.dynamic { ObjectMotion::Dynamic } else { ObjectMotion::Static };
     let config = if args.official {
         EstimatorConfig::release(motion, Pose::identity())
     } else {
@@ -198,8 +188,7 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<Vec<(f64, ObjectEstimate)>> {
     let mut estimator = CoarseToFineEstimator::new(config, args.coarse, start)?;
     let mut detector = TagDetector::new(DetectorBackend::Kornia, camera, args.tag_size)?;
     let out = args.out.clone().unwrap_or_else(|| default_output(&args.log));
-    let mut rec = Recorder::create(&out)
-        .with_context(|| format!("cannot create {}", out.display()))?;
+    let mut rec = Recorder::create(&out).with_context(|| format!("cannot create {}", out.display()))?;
     let schema = JsonSchema::new("physhsi.ObjectEstimate", RECORD_SCHEMA)?;
     let mut written = Vec::new();
     for event in events {

@@ -4,10 +4,10 @@
 //! This is deliberately independent of the simulator: whoever owns the world state (the rapier
 //! simulator, a scripted study, a test) fills a [`Scene`] with world poses each frame.
 
+use nalgebra::{Point3, Vector3};
 use physhsi_perception::PerceptionError;
 use physhsi_perception::se3::{Pose, require_finite};
 use physhsi_perception::tag::TagLayout;
-use nalgebra::{Point3, Vector3};
 
 /// An infinite plane with a checkerboard texture (cells of `checker` metres; two shades).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -27,13 +27,7 @@ pub struct ScenePlane {
 impl ScenePlane {
     /// The ground `z = 0` with a 0.5 m checker of grey levels 150 / 110.
     pub fn ground() -> Self {
-        Self {
-            point: Point3::origin(),
-            normal: Vector3::z(),
-            shade: 150,
-            shade_dark: 110,
-            checker: 0.5,
-        }
+        Self { point: Point3::origin(), normal: Vector3::z(), shade: 150, shade_dark: 110, checker: 0.5 }
     }
 }
 

@@ -45,10 +45,7 @@ fn zero_noise_reports_the_true_motion_in_the_start_frame() {
 
 #[test]
 fn samples_come_at_the_rate_and_after_the_latency() {
-    let noise = OdometryNoise {
-        latency_s: 0.05,
-        ..OdometryNoise::default()
-    };
+    let noise = OdometryNoise { latency_s: 0.05, ..OdometryNoise::default() };
     let out = run(noise, 0, 2.0);
     // 10 Hz over 2 s: samples at 0.0 … 1.9 released by 2.0 (1.9 + 0.05 < 2.0; 2.0 is in flight).
     assert_eq!(out.len(), 20, "{:?}", out.iter().map(|(_, s)| s.stamp).collect::<Vec<_>>());
@@ -82,10 +79,7 @@ fn drift_grows_like_a_random_walk_with_the_configured_rates() {
     }
     let measured = (sq / trials as f64).sqrt();
     let expected = (2.0 * 0.02f64.powi(2) * horizon).sqrt();
-    assert!(
-        (measured / expected - 1.0).abs() < 0.15,
-        "RMS drift {measured} m vs {expected} m"
-    );
+    assert!((measured / expected - 1.0).abs() < 0.15, "RMS drift {measured} m vs {expected} m");
 }
 
 #[test]
@@ -100,16 +94,10 @@ fn same_seed_same_drift_other_seed_other_drift() {
 #[test]
 fn bad_settings_and_inputs_are_rejected() {
     let rng = || ChaCha8Rng::seed_from_u64(0);
-    let bad = OdometryNoise {
-        rate_hz: 0.0,
-        ..OdometryNoise::default()
-    };
+    let bad = OdometryNoise { rate_hz: 0.0, ..OdometryNoise::default() };
     let err = DriftingOdometry::new(bad, &Pose::identity(), 0.0, rng()).unwrap_err();
     assert!(err.to_string().contains("rate_hz"), "{err}");
-    let bad = OdometryNoise {
-        yaw_walk: f32::NAN,
-        ..OdometryNoise::default()
-    };
+    let bad = OdometryNoise { yaw_walk: f32::NAN, ..OdometryNoise::default() };
     assert!(DriftingOdometry::new(bad, &Pose::identity(), 0.0, rng()).is_err());
     let mut odo = DriftingOdometry::new(OdometryNoise::default(), &Pose::identity(), 0.0, rng()).unwrap();
     let nan = pose_from(Vector3::new(f32::NAN, 0.0, 0.0), UnitQuaternion::identity());

@@ -31,10 +31,7 @@ fn scene() -> (Scene, Pose) {
             pose: box_pose,
             half_extents: half,
             shade: 90,
-            tags: vec![TagPlacement {
-                tag: TagLayout::new(TAG_ID, TAG_SIZE).unwrap(),
-                tag_in_box,
-            }],
+            tags: vec![TagPlacement { tag: TagLayout::new(TAG_ID, TAG_SIZE).unwrap(), tag_in_box }],
         }],
     };
     (scene, box_pose * tag_in_box)
@@ -43,10 +40,7 @@ fn scene() -> (Scene, Pose) {
 /// The base walking along +x from x = −1 to x = 2 over 6 s (odometry frame offset by a
 /// non-trivial pose, as on a robot whose odometry frame is not the world).
 fn base(t: f64) -> Pose {
-    pose_from(
-        Vector3::new(-1.0 + 0.5 * t as f32, 0.0, 0.75),
-        UnitQuaternion::identity(),
-    )
+    pose_from(Vector3::new(-1.0 + 0.5 * t as f32, 0.0, 0.75), UnitQuaternion::identity())
 }
 
 fn write_log(path: &std::path::Path) {
@@ -54,7 +48,8 @@ fn write_log(path: &std::path::Path) {
     let camera = PinholeCamera::d455();
     let renderer = Renderer::new(camera, RenderOptions::default()).unwrap();
     let camera_in_base = CameraMount::paper().camera_in_base(&torso_in_base_neutral());
-    let odom_origin = pose_from(Vector3::new(5.0, -2.0, 0.1), UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 0.7));
+    let odom_origin =
+        pose_from(Vector3::new(5.0, -2.0, 0.1), UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 0.7));
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     let mut rec = Recorder::create(path).unwrap();
     for k in 0..=60 {
@@ -70,8 +65,7 @@ fn write_log(path: &std::path::Path) {
         rec.odometry(topics::ODOMETRY, time, &sample).unwrap();
         if k % 2 == 0 {
             let image = renderer.render(&scene, &(base(t) * camera_in_base), &mut rng).unwrap();
-            rec.mono8_image(topics::CAMERA_IMAGE, time, "camera", 640, 480, image.pixels())
-                .unwrap();
+            rec.mono8_image(topics::CAMERA_IMAGE, time, "camera", 640, 480, image.pixels()).unwrap();
         }
     }
     rec.finish().unwrap();
@@ -113,17 +107,19 @@ fn replay_switches_from_coarse_to_fine_and_writes_foxglove_estimates() {
     assert_eq!(records[0].state, "coarse");
     let fine: Vec<_> = records.iter().zip(&estimates).filter(|(r, _)| r.state == "fine").collect();
     assert!(fine.len() > 10, "the tag is seen over most of the walk: {}", fine.len());
-    // Once fine, the estimate is the tag pose within a few centimetres of the truth.
+    // Once fine, the estimate is the tag pose within 2 % of the distance + 1 cm inside the
+    // mask's 2.5 m range, 4 % + 1 cm beyond (a 0.15 m tag seen obliquely from above is
+    // 10–14 px tall there).
     for (r, (t, e)) in &fine {
         let truth = relative(&base(*t), &tag_world).translation.vector;
         let err = (e.pose.translation.vector - truth).norm();
-        assert!(err < 0.05, "t = {t}: error {err} m");
+        let d = truth.norm();
+        let bound = if d < 2.5 { 0.02 * d + 0.01 } else { 0.04 * d + 0.01 };
+        assert!(err < bound, "t = {t}: error {err} m at {d} m");
         assert_eq!(r.position_m, <[f32; 3]>::from(e.pose.translation.vector));
     }
-    let poses = reader
-        .messages::<physhsi_record::messages::PoseInFrame>(topics::OBJECT_ESTIMATE)
-        .unwrap()
-        .count();
+    let poses =
+        reader.messages::<physhsi_record::messages::PoseInFrame>(topics::OBJECT_ESTIMATE).unwrap().count();
     assert_eq!(poses, 61);
 }
 

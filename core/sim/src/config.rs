@@ -8,16 +8,7 @@
 use crate::error::{Result, SimError};
 use serde::{Deserialize, Serialize};
 
-/// Which recipe supplies the defaults: the paper's values or the released code's values.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
-#[serde(rename_all = "lowercase")]
-pub enum Profile {
-    /// The values printed in the paper (default).
-    #[default]
-    Paper,
-    /// The values of the released training code.
-    Official,
-}
+pub use physhsi_profile::Profile;
 
 /// Tangential friction model of rapier's contact solver.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

@@ -4,7 +4,8 @@ use crate::config::parse_set;
 use crate::profile::Profile;
 use crate::run::RunSettings;
 use crate::run::train::{RecordPlan, TrainPlan, latest_checkpoint, train};
-use crate::task::find_task;
+use crate::run::eval::{EvalPlan, evaluate};
+use crate::task::{SceneSet, find_task};
 use clap::{Args, ValueEnum};
 use physhsi_assets::Assets;
 use std::path::PathBuf;
@@ -71,6 +72,15 @@ pub struct RunArgs {
     /// Checkpoint to evaluate or deploy.
     #[arg(long)]
     pub checkpoint: Option<PathBuf>,
+    /// Evaluation: episodes per seed.
+    #[arg(long, default_value_t = 1000)]
+    pub episodes: usize,
+    /// Evaluation: number of seeds.
+    #[arg(long, default_value_t = 5)]
+    pub seeds: usize,
+    /// Evaluation: scene distribution.
+    #[arg(long, value_enum, default_value_t = SceneSet::Full)]
+    pub scenes: SceneSet,
     /// Record the first environments to this MCAP file (Foxglove: frame transforms and scene
     /// primitives at 50 Hz).
     #[arg(long)]
@@ -110,6 +120,10 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
     if let Some(seed) = args.seed {
         extra.push(format!("learn.seed={seed}"));
     }
+    if args.mode == Mode::Eval {
+        let registration = find_task(&args.source.task)?;
+        extra.extend((registration.make)().evaluation_overrides(args.scenes));
+    }
     let (task, settings) = settings(&args.source, extra)?;
     let assets = Assets::locate()?;
     let out_dir = args.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&args.source.task));
@@ -128,9 +142,24 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
             let plan = TrainPlan { out_dir, iterations: args.iterations, resume, record };
             train(&*task, settings, &assets, &plan)
         }
-        Mode::Eval => anyhow::bail!(
-            "--mode eval is not available yet: the evaluation protocol (issue 5 item 7) has not landed"
-        ),
+        Mode::Eval => {
+            let checkpoint = match args.checkpoint.clone() {
+                Some(c) => c,
+                None => latest_checkpoint(&out_dir).ok_or_else(|| {
+                    anyhow::anyhow!("--mode eval needs --checkpoint (no model_<iteration>.ckpt in {})", out_dir.display())
+                })?,
+            };
+            let plan = EvalPlan {
+                checkpoint,
+                episodes: args.episodes,
+                seeds: args.seeds,
+                scenes: args.scenes.as_str().to_string(),
+                out_dir: out_dir.join(format!("eval_{}", args.scenes.as_str())),
+            };
+            let report = evaluate(&*task, &args.source.task, settings, &assets, &plan)?;
+            println!("{}", serde_json::to_string_pretty(&report)?);
+            Ok(())
+        }
         Mode::Deploy => anyhow::bail!(
             "--mode deploy is not available yet: the deployment runtime has not been built (no issue covers it yet)"
         ),

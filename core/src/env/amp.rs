@@ -1,9 +1,9 @@
 //! The discriminator's view of the policy: per-frame features of the simulated state, computed by
-//! the motion crate's one implementation, and the rolling window of the last t*+1 frames.
+//! the motion crate's one implementation. The rolling window of the last t*+1 frames is an
+//! [`ObsHistory`](crate::observe::ObsHistory) of these frames.
 
 use crate::task::Snapshot;
 use physhsi_motion::features::{AmpLayout, KinematicFrame, ObjectPose, base_height_above_ankles};
-use std::collections::VecDeque;
 
 /// Writes the discriminator features of `s` (with `object` for layouts that include one).
 pub fn frame_features(
@@ -24,41 +24,4 @@ pub fn frame_features(
         marker: None,
     };
     layout.compute(&frame, out)
-}
-
-/// The last `len` feature frames, oldest first.
-#[derive(Debug, Clone, PartialEq)]
-pub struct AmpWindow {
-    frames: VecDeque<Vec<f32>>,
-    len: usize,
-}
-
-impl AmpWindow {
-    /// A window of `len` frames of width `dim`, all zero.
-    pub fn new(len: usize, dim: usize) -> Self {
-        Self { frames: (0..len).map(|_| vec![0.0; dim]).collect(), len }
-    }
-
-    /// Fills every frame with `frame` (episode start: the window never mixes two episodes).
-    pub fn fill(&mut self, frame: &[f32]) {
-        for f in &mut self.frames {
-            f.copy_from_slice(frame);
-        }
-    }
-
-    /// Appends the newest frame.
-    pub fn push(&mut self, frame: &[f32]) {
-        if let Some(mut oldest) = self.frames.pop_front() {
-            oldest.copy_from_slice(frame);
-            self.frames.push_back(oldest);
-        }
-    }
-
-    /// Writes the flattened window (oldest first) into `out` (length `len · dim`).
-    pub fn write(&self, out: &mut [f32]) {
-        let dim = out.len() / self.len.max(1);
-        for (k, f) in self.frames.iter().enumerate() {
-            out[k * dim..(k + 1) * dim].copy_from_slice(f);
-        }
-    }
 }

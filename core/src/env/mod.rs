@@ -13,7 +13,7 @@ mod expert;
 mod reset;
 mod slot;
 
-pub use amp::{AmpWindow, frame_features};
+pub use amp::frame_features;
 pub use capture::{StepMemory, capture};
 pub use config::EnvConfig;
 pub use expert::MotionExpert;

@@ -1,7 +1,7 @@
 //! One environment: a simulated world, the task's per-env state, its random stream, the step
 //! memory and the observation and discriminator histories.
 
-use super::amp::{AmpWindow, frame_features};
+use super::amp::frame_features;
 use super::capture::{StepMemory, capture, remember};
 use super::config::EnvConfig;
 use crate::observe::{ObsHistory, PROPRIO_DIM, write_proprio};
@@ -72,7 +72,7 @@ pub struct Slot {
     memory: StepMemory,
     step: u32,
     history: ObsHistory,
-    amp: Option<AmpWindow>,
+    amp: Option<ObsHistory>,
 }
 
 impl Slot {
@@ -80,7 +80,7 @@ impl Slot {
     pub fn new(world: World, task: Box<dyn TaskEnv>, rng: ChaCha8Rng, shared: &Shared) -> Self {
         let frame = if shared.task_obs_in_history { PROPRIO_DIM + shared.task_obs_dim } else { PROPRIO_DIM };
         let memory = StepMemory::at_reset(&world);
-        let amp = shared.amp_layout.as_ref().map(|l| AmpWindow::new(shared.cfg.amp_window, l.dim()));
+        let amp = shared.amp_layout.as_ref().map(|l| ObsHistory::new(shared.cfg.amp_window, l.dim()));
         Self { world, task, rng, memory, step: 0, history: ObsHistory::new(shared.cfg.history_length, frame), amp }
     }
 
@@ -110,7 +110,7 @@ impl Slot {
         if let (Some(window), Some(layout)) = (self.amp.as_mut(), shared.amp_layout.as_ref()) {
             let mut f = vec![0.0; layout.dim()];
             frame_features(layout, &s, self.task.amp_object(&s), &mut f).map_err(anyhow::Error::msg)?;
-            window.fill(&f);
+            window.reset(&f);
         }
         Ok((self.actor_obs(&task_obs, shared), self.critic_obs(&s, shared)))
     }
@@ -175,16 +175,13 @@ impl Slot {
         let health = self.world.step(action);
         let s = self.snapshot();
         let blown = !health.is_ok() || !snapshot_is_finite(&s);
-        if let Some(layout) = shared.amp_layout.as_ref() {
-            out.amp = vec![0.0; layout.dim() * shared.cfg.amp_window];
-        }
         if blown {
             // The state is garbage: no reward, no discriminator frame from it, count and reset.
             out.done = true;
             out.reason = Some("blow_up");
             out.info[shared.task_info_dim] = 1.0;
             if let Some(window) = self.amp.as_ref() {
-                window.write(&mut out.amp);
+                window.extend_flat(&mut out.amp);
             }
             out.episode_steps = self.step + 1;
             self.world.reset_to_default();
@@ -206,7 +203,7 @@ impl Slot {
             let mut f = vec![0.0; layout.dim()];
             frame_features(layout, &s, self.task.amp_object(&s), &mut f).map_err(anyhow::Error::msg)?;
             window.push(&f);
-            window.write(&mut out.amp);
+            window.extend_flat(&mut out.amp);
         }
         self.task.info(&s, &mut out.info[..shared.task_info_dim]);
         let termination = self.task.termination(&s);

@@ -36,28 +36,14 @@ pub struct RunSettings {
     pub effective: Table,
 }
 
-fn sim_profile(p: Profile) -> physhsi_sim::Profile {
-    match p {
-        Profile::Paper => physhsi_sim::Profile::Paper,
-        Profile::Official => physhsi_sim::Profile::Official,
-    }
-}
-
-fn learn_profile(p: Profile) -> physhsi_learn::config::Profile {
-    match p {
-        Profile::Paper => physhsi_learn::config::Profile::Paper,
-        Profile::Official => physhsi_learn::config::Profile::Official,
-    }
-}
-
 /// The defaults of every section for `profile`.
 pub fn default_table(task: &dyn Task, profile: Profile) -> Result<Table, ConfigError> {
     let mut t = Table::new();
     t.insert("profile".into(), Value::String(profile.as_str().into()));
-    t.insert("sim".into(), Value::Table(config::to_table("sim", &SimConfig::for_profile(sim_profile(profile)))?));
+    t.insert("sim".into(), Value::Table(config::to_table("sim", &SimConfig::for_profile(profile))?));
     t.insert(
         "randomization".into(),
-        Value::Table(config::to_table("randomization", &DomainRandomization::for_profile(sim_profile(profile)))?),
+        Value::Table(config::to_table("randomization", &DomainRandomization::for_profile(profile))?),
     );
     t.insert("env".into(), Value::Table(config::to_table("env", &EnvConfig::for_profile(profile))?));
     let mut rewards = Table::new();
@@ -66,7 +52,7 @@ pub fn default_table(task: &dyn Task, profile: Profile) -> Result<Table, ConfigE
         Value::Table(config::to_table("rewards.regularization", &RegularizationConfig::for_profile(profile))?),
     );
     t.insert("rewards".into(), Value::Table(rewards));
-    t.insert("learn".into(), Value::Table(config::to_table("learn", &LearnConfig::for_profile(learn_profile(profile)))?));
+    t.insert("learn".into(), Value::Table(config::to_table("learn", &LearnConfig::for_profile(profile))?));
     let task_table =
         task.default_config(profile).map_err(|e| ConfigError::Invalid { section: "task".into(), message: e.to_string() })?;
     t.insert("task".into(), Value::Table(task_table));

@@ -38,6 +38,33 @@ pub trait Task: Send + Sync {
 
     /// Builds the task for one run from its effective config section.
     fn build(&self, ctx: &BuildContext<'_>) -> anyhow::Result<TaskBuild>;
+
+    /// `key=value` overrides that turn a training config into the evaluation protocol for
+    /// `scenes` (e.g. starts from the default pose, the scene distribution to draw from).
+    fn evaluation_overrides(&self, scenes: SceneSet) -> Vec<String> {
+        let _ = scenes;
+        Vec::new()
+    }
+}
+
+/// The scene distributions of the paper's evaluation (§V-A).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum SceneSet {
+    /// Scene settings taken from the dataset clips.
+    InDistribution,
+    /// The whole task space, sampled uniformly.
+    Full,
+}
+
+impl SceneSet {
+    /// The config name (`in_distribution`, `full`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            SceneSet::InDistribution => "in_distribution",
+            SceneSet::Full => "full",
+        }
+    }
 }
 
 /// What a task is given to build itself.

@@ -19,10 +19,7 @@ impl CBackend {
         let mut detector = DetectorBuilder::new()
             .add_family_bits(Family::tag_36h11(), 1)
             .build()
-            .map_err(|e| PerceptionError::Detector {
-                backend: NAME,
-                reason: e.to_string(),
-            })?;
+            .map_err(|e| PerceptionError::Detector { backend: NAME, reason: e.to_string() })?;
         detector.set_thread_number(1);
         detector.set_decimation(2.0);
         Ok(Self { detector })
@@ -35,10 +32,8 @@ impl CBackend {
         tag_size: f32,
     ) -> Result<Vec<TagDetection>, PerceptionError> {
         let (w, h) = (image.width() as usize, image.height() as usize);
-        let mut img = Image::zeros_with_stride(w, h, w).map_err(|e| PerceptionError::Detector {
-            backend: NAME,
-            reason: e.to_string(),
-        })?;
+        let mut img = Image::zeros_with_stride(w, h, w)
+            .map_err(|e| PerceptionError::Detector { backend: NAME, reason: e.to_string() })?;
         let stride = img.stride();
         let buf = img.as_slice_mut();
         for (row, src) in image.pixels().chunks_exact(w).enumerate() {

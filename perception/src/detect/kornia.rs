@@ -12,10 +12,7 @@ const NAME: &str = "kornia-apriltag";
 const POSE_ITERATIONS: usize = 50;
 
 fn fail(e: impl std::fmt::Display) -> PerceptionError {
-    PerceptionError::Detector {
-        backend: NAME,
-        reason: e.to_string(),
-    }
+    PerceptionError::Detector { backend: NAME, reason: e.to_string() }
 }
 
 /// A kornia decoder built for one image size.
@@ -27,10 +24,7 @@ pub(super) struct KorniaBackend {
 impl KorniaBackend {
     pub(super) fn new(camera: &PinholeCamera) -> Result<Self, PerceptionError> {
         let config = DecodeTagsConfig::new(vec![TagFamilyKind::Tag36H11]).map_err(fail)?;
-        let size = ImageSize {
-            width: camera.width as usize,
-            height: camera.height as usize,
-        };
+        let size = ImageSize { width: camera.width as usize, height: camera.height as usize };
         let decoder = AprilTagDecoder::new(config, size).map_err(fail)?;
         let intrinsics = kornia_3d::camera::PinholeCamera {
             fx: camera.fx as f64,
@@ -42,10 +36,7 @@ impl KorniaBackend {
             p1: 0.0,
             p2: 0.0,
         };
-        Ok(Self {
-            decoder,
-            intrinsics,
-        })
+        Ok(Self { decoder, intrinsics })
     }
 
     pub(super) fn detect(
@@ -54,16 +45,12 @@ impl KorniaBackend {
         _camera: &PinholeCamera,
         tag_size: f32,
     ) -> Result<Vec<TagDetection>, PerceptionError> {
-        let size = ImageSize {
-            width: image.width() as usize,
-            height: image.height() as usize,
-        };
+        let size = ImageSize { width: image.width() as usize, height: image.height() as usize };
         let img = Image::<u8, 1>::new(size, image.pixels().to_vec()).map_err(fail)?;
         let found = self.decoder.decode(&img).map_err(fail)?;
         let mut out = Vec::with_capacity(found.len());
         for det in found {
-            let Ok(pair) = det.estimate_pose(&self.intrinsics, tag_size as f64, POSE_ITERATIONS)
-            else {
+            let Ok(pair) = det.estimate_pose(&self.intrinsics, tag_size as f64, POSE_ITERATIONS) else {
                 continue;
             };
             if !pair.best.error.is_finite() {

@@ -2,6 +2,7 @@
 //! release's under `profile = "official"`.
 
 use crate::rewards::SitRewardConfig;
+use physhsi_core::task::SceneSet;
 use physhsi_core::Profile;
 use serde::{Deserialize, Serialize};
 
@@ -12,6 +13,9 @@ pub type Range = [f32; 2];
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SceneConfig {
+    /// `full`: the chair anywhere in the task space (training, paper's full-distribution
+    /// evaluation); `in_distribution`: the chair placed relative to the robot as in a sitDown clip.
+    pub mode: SceneSet,
     /// Chair offset from the pelvis along x and along y, each U(lo, hi) (paper [−5, 5]; release
     /// U(−4, 4) + 0.7 = [−3.3, 4.7]).
     pub offset: Range,
@@ -101,6 +105,7 @@ impl SitDownConfig {
             episode_length_s: 15.0,
             skill_config: "sitdown".into(),
             scene: SceneConfig {
+                mode: SceneSet::Full,
                 offset: [-5.0, 5.0],
                 min_distance: 0.5,
                 height: [0.2, 0.5],

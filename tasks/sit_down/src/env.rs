@@ -9,8 +9,8 @@ use physhsi_core::motion::features::ObjectPose;
 use physhsi_core::motion::library::MotionLib;
 use physhsi_core::motion::rsi::RsiSampler;
 use physhsi_core::sim::{ObjectId, World};
-use physhsi_core::task::{Mask, Snapshot, TaskEnv, Termination};
-use physhsi_math::{Quat, Vec3, euler_xyz, heading, wrap_angle};
+use physhsi_core::task::{Mask, SceneSet, Snapshot, TaskEnv, Termination};
+use physhsi_math::{Quat, Vec3, euler_xyz, heading, heading_quat, wrap_angle};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use std::sync::Arc;
@@ -70,6 +70,31 @@ impl SitDownEnv {
     }
 }
 
+/// A chair placed relative to the robot exactly as a random sitDown clip places it relative to
+/// its starting pelvis (position in the start heading frame, relative yaw); `None` without clips.
+fn in_distribution_chair(
+    motion: &Motion,
+    cfg: &SitDownConfig,
+    robot_pos: Vec3,
+    robot_rot: &Quat,
+    rng: &mut ChaCha8Rng,
+) -> Option<ChairPlacement> {
+    let skill = motion.sit_skill?;
+    let clips: Vec<usize> =
+        motion.lib.clips().iter().enumerate().filter(|(_, c)| c.skill == skill).map(|(i, _)| i).collect();
+    let clip = *clips.get(rng.random_range(0..clips.len().max(1)))?;
+    let start = motion.lib.state(clip, 0.0, true);
+    let chair = start.object?;
+    let rel = heading_quat(&start.root_rot).inverse_transform_vector(&(chair.pos - start.root_pos));
+    let rel_yaw = heading(&chair.rot) - heading(&start.root_rot);
+    let seat_xy = robot_pos + heading_quat(robot_rot).transform_vector(&rel);
+    Some(ChairPlacement {
+        seat: Vec3::new(seat_xy.x, seat_xy.y, chair.pos.z),
+        yaw: heading(robot_rot) + rel_yaw,
+        size: random_size(&cfg.scene, rng),
+    })
+}
+
 fn seat_of(s: &Snapshot) -> Option<(Vec3, f32)> {
     let c = s.object(CHAIR)?;
     Some((c.pose.pos + c.pose.rot.transform_vector(&Vec3::new(0.0, 0.0, c.half_extents.z)), heading(&c.pose.rot)))
@@ -104,7 +129,11 @@ impl TaskEnv for SitDownEnv {
             }
             _ => {
                 let (pos, rot) = default_root(world.config().default_root_height);
-                self.placement = random_chair(&self.cfg.scene, [pos.x, pos.y], rng);
+                let from_data = match (self.cfg.scene.mode, &motion) {
+                    (SceneSet::InDistribution, Some(m)) => in_distribution_chair(m, &self.cfg, pos, &rot, rng),
+                    _ => None,
+                };
+                self.placement = from_data.unwrap_or_else(|| random_chair(&self.cfg.scene, [pos.x, pos.y], rng));
                 default_state(world, pos, rot, &self.reset_cfg, rng)
             }
         };

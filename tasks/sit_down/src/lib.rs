@@ -20,7 +20,7 @@ use physhsi_core::motion::features::AmpLayout;
 use physhsi_core::motion::library::{LibraryOptions, MotionLib};
 use physhsi_core::motion::rsi::RsiSampler;
 use physhsi_core::motion::skills::SkillConfig;
-use physhsi_core::task::{BuildContext, Task, TaskBuild, WeightedReward};
+use physhsi_core::task::{BuildContext, SceneSet, Task, TaskBuild, WeightedReward};
 use rewards::{LocoReward, SitReward};
 use std::sync::Arc;
 
@@ -36,6 +36,11 @@ physhsi_core::register_task!(NAME, "walk to a chair anywhere in the room and sit
 impl Task for SitDown {
     fn default_config(&self, profile: Profile) -> anyhow::Result<toml::Table> {
         Ok(toml::Table::try_from(SitDownConfig::for_profile(profile))?)
+    }
+
+    fn evaluation_overrides(&self, scenes: SceneSet) -> Vec<String> {
+        // The paper evaluates from the default pose with the chair drawn from `scenes`.
+        vec!["task.rsi.reference_probability=0.0".into(), format!("task.scene.mode={}", scenes.as_str())]
     }
 
     fn build(&self, ctx: &BuildContext<'_>) -> anyhow::Result<TaskBuild> {

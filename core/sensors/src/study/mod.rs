@@ -97,11 +97,7 @@ impl StudyConfig {
 
     /// The release's values where they differ: the 49.3° mount and ε = 0.65 m.
     pub fn official() -> Self {
-        Self {
-            mount: CameraMount::release(),
-            grasp_distance_m: GRASP_DISTANCE_RELEASE,
-            ..Self::paper()
-        }
+        Self { mount: CameraMount::release(), grasp_distance_m: GRASP_DISTANCE_RELEASE, ..Self::paper() }
     }
 }
 
@@ -126,10 +122,7 @@ pub struct StudySummary {
 
 /// Runs every trial (in parallel; results do not depend on the thread count) and reports
 /// progress on stderr through `progress` (called once per finished trial).
-pub fn run_study(
-    config: &StudyConfig,
-    progress: &(dyn Fn() + Sync),
-) -> anyhow::Result<Vec<TrialResult>> {
+pub fn run_study(config: &StudyConfig, progress: &(dyn Fn() + Sync)) -> anyhow::Result<Vec<TrialResult>> {
     if config.trials == 0 {
         anyhow::bail!("study trials = 0: expected at least 1 trial");
     }
@@ -151,21 +144,13 @@ pub fn median(values: &[f32]) -> f32 {
     }
     finite.sort_by(f32::total_cmp);
     let n = finite.len();
-    if n % 2 == 1 {
-        finite[n / 2]
-    } else {
-        0.5 * (finite[n / 2 - 1] + finite[n / 2])
-    }
+    if n % 2 == 1 { finite[n / 2] } else { 0.5 * (finite[n / 2 - 1] + finite[n / 2]) }
 }
 
 /// Computes the headline numbers from the trials.
 pub fn summarize(results: &[TrialResult]) -> StudySummary {
     let samples = results.iter().flat_map(|r| r.samples.iter());
-    let coarse: Vec<f32> = samples
-        .clone()
-        .filter(|s| s.state == "coarse")
-        .map(|s| s.error_m)
-        .collect();
+    let coarse: Vec<f32> = samples.clone().filter(|s| s.state == "coarse").map(|s| s.error_m).collect();
     let fine: Vec<f32> = samples
         .filter(|s| (s.state == "fine" || s.state == "propagated") && s.distance_m < 2.0)
         .map(|s| s.error_m)

@@ -16,10 +16,8 @@ const BIN_M: f32 = 0.25;
 pub fn write_csv(dir: &Path, results: &[TrialResult]) -> anyhow::Result<()> {
     let mut samples = String::from("trial,t_s,distance_m,state,error_m\n");
     for s in results.iter().flat_map(|r| &r.samples) {
-        samples.push_str(&format!(
-            "{},{:.3},{:.4},{},{:.5}\n",
-            s.trial, s.t, s.distance_m, s.state, s.error_m
-        ));
+        samples
+            .push_str(&format!("{},{:.3},{:.4},{},{:.5}\n", s.trial, s.t, s.distance_m, s.state, s.error_m));
     }
     let mut trials = String::from("trial,acquired,switch_distance_m,reached,frames_rendered\n");
     for (i, r) in results.iter().enumerate() {
@@ -38,10 +36,8 @@ pub fn write_csv(dir: &Path, results: &[TrialResult]) -> anyhow::Result<()> {
 /// Writes `bytes` to `path` through `path.tmp` and a rename.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     let tmp = path.with_extension("tmp");
-    let mut f = std::fs::File::create(&tmp)
-        .with_context(|| format!("cannot create {}", tmp.display()))?;
-    f.write_all(bytes)
-        .with_context(|| format!("cannot write {}", tmp.display()))?;
+    let mut f = std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+    f.write_all(bytes).with_context(|| format!("cannot write {}", tmp.display()))?;
     std::fs::rename(&tmp, path)
         .with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
 }
@@ -51,14 +47,10 @@ fn binned_medians(results: &[TrialResult], states: &[&str]) -> Vec<(f32, f32)> {
     let mut bins: std::collections::BTreeMap<i32, Vec<f32>> = Default::default();
     for s in results.iter().flat_map(|r| &r.samples) {
         if states.contains(&s.state) && s.error_m.is_finite() {
-            bins.entry((s.distance_m / BIN_M).floor() as i32)
-                .or_default()
-                .push(s.error_m);
+            bins.entry((s.distance_m / BIN_M).floor() as i32).or_default().push(s.error_m);
         }
     }
-    bins.into_iter()
-        .map(|(k, v)| ((k as f32 + 0.5) * BIN_M, median(&v)))
-        .collect()
+    bins.into_iter().map(|(k, v)| ((k as f32 + 0.5) * BIN_M, median(&v))).collect()
 }
 
 /// Draws the figure: (a) localization error against robot–object distance, coarse and fine
@@ -72,11 +64,7 @@ pub fn write_plot(path: &Path, results: &[TrialResult]) -> anyhow::Result<()> {
         let root = BitMapBackend::new(&tmp, (1200, 480)).into_drawing_area();
         root.fill(&WHITE)?;
         let (left, right) = root.split_horizontally(720);
-        let max_d = results
-            .iter()
-            .flat_map(|r| &r.samples)
-            .map(|s| s.distance_m)
-            .fold(1.0f32, f32::max);
+        let max_d = results.iter().flat_map(|r| &r.samples).map(|s| s.distance_m).fold(1.0f32, f32::max);
         let max_e = results
             .iter()
             .flat_map(|r| &r.samples)
@@ -90,11 +78,7 @@ pub fn write_plot(path: &Path, results: &[TrialResult]) -> anyhow::Result<()> {
             .x_label_area_size(40)
             .y_label_area_size(55)
             .build_cartesian_2d(0f32..max_d * 1.05, 0f32..max_e * 1.05)?;
-        chart
-            .configure_mesh()
-            .x_desc("robot–object distance (m)")
-            .y_desc("position error (m)")
-            .draw()?;
+        chart.configure_mesh().x_desc("robot–object distance (m)").y_desc("position error (m)").draw()?;
         let groups: [(&str, &[&str], RGBColor); 2] = [
             ("coarse", &["coarse"], RGBColor(214, 39, 40)),
             ("fine / propagated", &["fine", "propagated"], RGBColor(31, 119, 180)),
@@ -107,18 +91,11 @@ pub fn write_plot(path: &Path, results: &[TrialResult]) -> anyhow::Result<()> {
                 .map(|s| Circle::new((s.distance_m, s.error_m.min(max_e)), 1, color.mix(0.25).filled()));
             chart.draw_series(dots)?;
             chart
-                .draw_series(LineSeries::new(
-                    binned_medians(results, states),
-                    color.stroke_width(3),
-                ))?
+                .draw_series(LineSeries::new(binned_medians(results, states), color.stroke_width(3)))?
                 .label(format!("{label} (bin median)"))
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3)));
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()?;
+        chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw()?;
 
         let switches: Vec<f32> = results.iter().filter_map(|r| r.switch_distance_m).collect();
         let bin = 0.2f32;
@@ -139,10 +116,7 @@ pub fn write_plot(path: &Path, results: &[TrialResult]) -> anyhow::Result<()> {
             .x_label_area_size(40)
             .y_label_area_size(45)
             .build_cartesian_2d(0f32..top, 0u32..max_count + 1)?;
-        hist.configure_mesh()
-            .x_desc("distance at coarse→fine switch (m)")
-            .y_desc("trials")
-            .draw()?;
+        hist.configure_mesh().x_desc("distance at coarse→fine switch (m)").y_desc("trials").draw()?;
         hist.draw_series(counts.iter().enumerate().map(|(i, &c)| {
             let x0 = i as f32 * bin;
             Rectangle::new([(x0, 0), (x0 + bin, c)], RGBColor(31, 119, 180).mix(0.7).filled())

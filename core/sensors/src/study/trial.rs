@@ -8,9 +8,7 @@ use crate::rig::{HeadCamera, torso_in_base_neutral};
 use crate::scene::{Scene, SceneBox, ScenePlane, TagPlacement};
 use nalgebra::{UnitQuaternion, Vector3};
 use physhsi_perception::detect::{DetectorBackend, TagDetector};
-use physhsi_perception::estimator::{
-    CoarseToFineEstimator, EstimateState, EstimatorConfig, ObjectMotion,
-};
+use physhsi_perception::estimator::{CoarseToFineEstimator, EstimateState, EstimatorConfig, ObjectMotion};
 use physhsi_perception::se3::{pose_from, position_error, relative};
 use physhsi_perception::tag::TagLayout;
 use rand::{Rng, SeedableRng};
@@ -80,10 +78,7 @@ pub fn run_trial(config: &StudyConfig, index: usize) -> anyhow::Result<TrialResu
             pose: object,
             half_extents: half,
             shade: 90,
-            tags: vec![TagPlacement {
-                tag,
-                tag_in_box: tag_in_object,
-            }],
+            tags: vec![TagPlacement { tag, tag_in_box: tag_in_object }],
         }],
     }
     .validated()?;
@@ -123,20 +118,13 @@ pub fn run_trial(config: &StudyConfig, index: usize) -> anyhow::Result<TrialResu
         0.0,
     )?;
     let mut odometry = DriftingOdometry::new(config.odometry, &base_0, 0.0, stream(1))?;
-    let head = HeadCamera {
-        model: config.camera,
-        mount: config.mount,
-    };
+    let head = HeadCamera { model: config.camera, mount: config.mount };
     let renderer = Renderer::new(config.camera, config.render)?;
     let mut detector = TagDetector::new(DetectorBackend::Kornia, config.camera, config.tag_size_m)?;
     let camera_in_base = head.camera_in_base(&torso_in_base_neutral());
 
-    let mut result = TrialResult {
-        samples: Vec::new(),
-        switch_distance_m: None,
-        frames_rendered: 0,
-        reached: false,
-    };
+    let mut result =
+        TrialResult { samples: Vec::new(), switch_distance_m: None, frames_rendered: 0, reached: false };
     let frame_period = 1.0 / config.camera_hz;
     let mut next_frame = 0.0;
     let steps = (config.timeout_s / config.dt_s).ceil() as usize;

@@ -1,0 +1,281 @@
+//! `physhsi run <task> --mode eval`: the paper's success protocol with honest statistics.
+//!
+//! For each of `seeds` seeds, `episodes` episodes are run with the deterministic policy (the
+//! action mean, observation normalizer applied). An episode's outcome is the task's `success`
+//! info value at its final step (for sit_down: seated and aligned when the episode ends).
+//! Reported: success rate mean ± std over seeds with a 95 % interval (Student t over seeds),
+//! mean episode length, a histogram of end reasons, and three naturalness measures:
+//! - `disc_feature_nn_distance`: mean distance from each policy discriminator window to its
+//!   nearest reference window, in reference-normalized feature units per dimension; the same
+//!   measure between two disjoint reference samples is reported beside it as the floor;
+//! - `foot_sliding_m_per_s`: mean horizontal speed of a foot while it bears more than 50 N;
+//! - `joint_jerk_rad_per_s3`: RMS third time-derivative of the joint angles.
+
+use super::{RunSettings, build_task};
+use crate::task::Task;
+use physhsi_assets::Assets;
+use physhsi_learn::env::VecEnv;
+use physhsi_learn::linalg::Matrix;
+use physhsi_learn::resume::Checkpoint;
+use rand::SeedableRng;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+/// What to evaluate.
+#[derive(Debug, Clone)]
+pub struct EvalPlan {
+    /// The checkpoint.
+    pub checkpoint: PathBuf,
+    /// Episodes per seed.
+    pub episodes: usize,
+    /// Number of seeds.
+    pub seeds: usize,
+    /// Scene distribution name, written into the report (the task reads it from its config).
+    pub scenes: String,
+    /// Output folder for the reports, the trajectory picture and the recording.
+    pub out_dir: PathBuf,
+}
+
+/// Naturalness measures (see the module doc).
+#[derive(Debug, Clone, Serialize)]
+pub struct Naturalness {
+    /// Policy windows to nearest reference window.
+    pub disc_feature_nn_distance: Option<f32>,
+    /// The same between two reference samples (what a perfect imitator would score).
+    pub disc_feature_nn_distance_reference: Option<f32>,
+    /// Foot sliding.
+    pub foot_sliding_m_per_s: f32,
+    /// Joint jerk.
+    pub joint_jerk_rad_per_s3: f32,
+}
+
+/// The evaluation report (`eval.json`, `eval.md`).
+#[derive(Debug, Clone, Serialize)]
+pub struct EvalReport {
+    /// Task name.
+    pub task: String,
+    /// Checkpoint evaluated.
+    pub checkpoint: String,
+    /// Episodes per seed.
+    pub episodes: usize,
+    /// Seeds.
+    pub seeds: usize,
+    /// Scene distribution.
+    pub scenes: String,
+    /// Mean success rate over seeds.
+    pub success_rate_mean: f32,
+    /// Standard deviation of the per-seed success rates.
+    pub success_rate_std: f32,
+    /// 95 % interval of the mean (t distribution over seeds).
+    pub success_rate_ci95: [f32; 2],
+    /// Per-seed success rates.
+    pub success_rate_per_seed: Vec<f32>,
+    /// Mean episode length (s).
+    pub mean_episode_length_s: f32,
+    /// How episodes ended.
+    pub end_reasons: BTreeMap<String, usize>,
+    /// Naturalness.
+    pub naturalness: Naturalness,
+    /// Physics blow-ups during evaluation.
+    pub blowups: u64,
+}
+
+fn t95(n: usize) -> f32 {
+    const T: [f32; 10] = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228];
+    if n < 2 { f32::NAN } else { T.get(n - 2).copied().unwrap_or(1.96) }
+}
+
+/// Mean, standard deviation (n − 1) and 95 % interval of the mean.
+pub fn mean_std_ci(xs: &[f32]) -> (f32, f32, [f32; 2]) {
+    let n = xs.len();
+    let mean = xs.iter().sum::<f32>() / n.max(1) as f32;
+    if n < 2 {
+        return (mean, 0.0, [mean, mean]);
+    }
+    let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f32>() / (n - 1) as f32;
+    let std = var.sqrt();
+    let half = t95(n) * std / (n as f32).sqrt();
+    (mean, std, [(mean - half).max(0.0), (mean + half).min(1.0)])
+}
+
+/// Mean nearest-neighbour distance from rows of `a` to rows of `b`, after normalizing every
+/// column by `b`'s mean and standard deviation, divided by √dim.
+pub fn nn_distance(a: &Matrix, b: &Matrix) -> f32 {
+    let d = b.cols;
+    let mut mean = vec![0.0f32; d];
+    let mut var = vec![0.0f32; d];
+    for r in 0..b.rows {
+        for (m, v) in mean.iter_mut().zip(b.row(r)) {
+            *m += v / b.rows as f32;
+        }
+    }
+    for r in 0..b.rows {
+        for ((s, v), m) in var.iter_mut().zip(b.row(r)).zip(&mean) {
+            *s += (v - m).powi(2) / b.rows as f32;
+        }
+    }
+    let sd: Vec<f32> = var.iter().map(|v| v.sqrt().max(1e-3)).collect();
+    let norm = |row: &[f32]| -> Vec<f32> { row.iter().zip(&mean).zip(&sd).map(|((v, m), s)| (v - m) / s).collect() };
+    let bn: Vec<Vec<f32>> = (0..b.rows).map(|r| norm(b.row(r))).collect();
+    let total: f32 = (0..a.rows)
+        .map(|r| {
+            let x = norm(a.row(r));
+            bn.iter()
+                .map(|y| x.iter().zip(y).map(|(p, q)| (p - q).powi(2)).sum::<f32>())
+                .fold(f32::INFINITY, f32::min)
+                .sqrt()
+        })
+        .sum();
+    total / a.rows.max(1) as f32 / (d as f32).sqrt()
+}
+
+/// Runs the protocol and writes `eval.json` and `eval.md` into the output folder.
+pub fn evaluate(task: &dyn Task, task_name: &str, mut settings: RunSettings, assets: &Assets, plan: &EvalPlan) -> anyhow::Result<EvalReport> {
+    anyhow::ensure!(plan.episodes > 0 && plan.seeds > 0, "--episodes and --seeds must be at least 1");
+    let ck = Checkpoint::load(&plan.checkpoint)?;
+    std::fs::create_dir_all(&plan.out_dir)?;
+    settings.env.num_envs = settings.env.num_envs.min(plan.episodes).max(1);
+    let mut per_seed = Vec::new();
+    let mut reasons: BTreeMap<String, usize> = BTreeMap::new();
+    let (mut steps_total, mut episodes_total) = (0u64, 0usize);
+    let mut policy_windows: Vec<f32> = Vec::new();
+    let mut amp_dim = 0;
+    let (mut slide_sum, mut slide_n) = (0.0f64, 0u64);
+    let (mut jerk_sum, mut jerk_n) = (0.0f64, 0u64);
+    let mut blowups = 0;
+    let mut expert_windows = None;
+    for seed in 0..plan.seeds {
+        let mut built = build_task(task, &mut settings, assets)?;
+        anyhow::ensure!(
+            built.env.spec() == ck.spec,
+            "checkpoint {} was trained on a different observation/action layout than {task_name} builds now",
+            plan.checkpoint.display()
+        );
+        let seed_value = settings.learn.seed.wrapping_add(1000 + seed as u64);
+        let mut obs = built.env.reset(seed_value)?;
+        let n = built.env.num_envs();
+        let dt = ck.spec.dt;
+        let success_col = ck.spec.info_names.iter().position(|s| s == "success");
+        let mut q_hist: Vec<Vec<[f32; 29]>> = vec![Vec::new(); n];
+        let mut prev_feet: Vec<Option<[physhsi_math::Vec3; 2]>> = vec![None; n];
+        let (mut done_eps, mut successes) = (0usize, 0usize);
+        let mut guard = 0u64;
+        while done_eps < plan.episodes {
+            guard += 1;
+            anyhow::ensure!(guard < 10_000_000, "evaluation did not finish");
+            let mut a = obs.actor.clone();
+            if let Some(norm) = &ck.state.actor_norm {
+                norm.apply(&mut a);
+            }
+            let actions = ck.learner.ac.act_deterministic(&a)?;
+            let out = built.env.step(&actions)?;
+            if let Some(amp) = &out.amp {
+                amp_dim = amp.cols;
+                if guard % 10 == 0 && policy_windows.len() < 512 * amp.cols {
+                    policy_windows.extend_from_slice(amp.row((guard as usize / 10) % n));
+                }
+            }
+            for i in 0..n {
+                let Some(s) = built.env.snapshot(i) else { continue };
+                let feet = [(s.links.left_foot.pos, s.contacts.left_foot), (s.links.right_foot.pos, s.contacts.right_foot)];
+                if let Some(prev) = prev_feet[i] {
+                    for (k, (pos, force)) in feet.iter().enumerate() {
+                        if *force > 50.0 {
+                            slide_sum += ((pos - prev[k]).xy().norm() / dt) as f64;
+                            slide_n += 1;
+                        }
+                    }
+                }
+                prev_feet[i] = Some([feet[0].0, feet[1].0]);
+                let h = &mut q_hist[i];
+                h.push(s.q);
+                if h.len() > 4 {
+                    h.remove(0);
+                }
+                if h.len() == 4 {
+                    for j in 0..29 {
+                        let d3 = (h[3][j] - 3.0 * h[2][j] + 3.0 * h[1][j] - h[0][j]) / dt.powi(3);
+                        jerk_sum += (d3 as f64).powi(2);
+                        jerk_n += 1;
+                    }
+                }
+            }
+            for end in built.env.last_episode_ends() {
+                if done_eps >= plan.episodes {
+                    break;
+                }
+                q_hist[end.env].clear();
+                prev_feet[end.env] = None;
+                done_eps += 1;
+                steps_total += end.steps as u64;
+                *reasons.entry(end.reason.to_string()).or_default() += 1;
+                if success_col.is_some_and(|c| end.info.get(c).copied().unwrap_or(0.0) > 0.5) {
+                    successes += 1;
+                }
+            }
+            obs = out.obs;
+        }
+        episodes_total += done_eps;
+        blowups += built.env.blowups();
+        per_seed.push(successes as f32 / done_eps as f32);
+        if expert_windows.is_none() {
+            if let Some(mut expert) = built.expert.take() {
+                let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed_value);
+                expert_windows = Some((expert.sample(2048, &mut rng)?, expert.sample(256, &mut rng)?));
+            }
+        }
+    }
+    let (mean, std, ci) = mean_std_ci(&per_seed);
+    let (nn, nn_ref) = match (&expert_windows, amp_dim) {
+        (Some((reference, held_out)), d) if d > 0 && !policy_windows.is_empty() => {
+            let policy = Matrix::from_vec(policy_windows.len() / d, d, policy_windows.clone(), "policy windows")?;
+            (Some(nn_distance(&policy, reference)), Some(nn_distance(held_out, reference)))
+        }
+        _ => (None, None),
+    };
+    let report = EvalReport {
+        task: task_name.to_string(),
+        checkpoint: plan.checkpoint.display().to_string(),
+        episodes: plan.episodes,
+        seeds: plan.seeds,
+        scenes: plan.scenes.clone(),
+        success_rate_mean: mean,
+        success_rate_std: std,
+        success_rate_ci95: ci,
+        success_rate_per_seed: per_seed,
+        mean_episode_length_s: steps_total as f32 * ck.spec.dt / episodes_total.max(1) as f32,
+        end_reasons: reasons,
+        naturalness: Naturalness {
+            disc_feature_nn_distance: nn,
+            disc_feature_nn_distance_reference: nn_ref,
+            foot_sliding_m_per_s: if slide_n > 0 { (slide_sum / slide_n as f64) as f32 } else { 0.0 },
+            joint_jerk_rad_per_s3: if jerk_n > 0 { (jerk_sum / jerk_n as f64).sqrt() as f32 } else { 0.0 },
+        },
+        blowups,
+    };
+    crate::io::write_atomic(&plan.out_dir.join("eval.json"), serde_json::to_string_pretty(&report)?.as_bytes())?;
+    crate::io::write_atomic(&plan.out_dir.join("eval.md"), markdown(&report).as_bytes())?;
+    Ok(report)
+}
+
+fn markdown(r: &EvalReport) -> String {
+    let mut s = format!(
+        "# Evaluation of `{}`\n\ncheckpoint `{}`, {} seeds × {} episodes, scenes `{}`\n\n",
+        r.task, r.checkpoint, r.seeds, r.episodes, r.scenes
+    );
+    s += &format!(
+        "- success rate: **{:.1} % ± {:.1} %** (95 % interval {:.1}–{:.1} %)\n- mean episode length: {:.2} s\n- blow-ups: {}\n\n",
+        100.0 * r.success_rate_mean,
+        100.0 * r.success_rate_std,
+        100.0 * r.success_rate_ci95[0],
+        100.0 * r.success_rate_ci95[1],
+        r.mean_episode_length_s,
+        r.blowups
+    );
+    s += "| end reason | episodes |\n|---|---|\n";
+    for (k, v) in &r.end_reasons {
+        s += &format!("| {k} | {v} |\n");
+    }
+    s
+}

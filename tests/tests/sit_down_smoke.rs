@@ -1,0 +1,88 @@
+//! Issue 5 item 8, the CI smoke run of sit_down: a small training run (16 envs × 20 iterations)
+//! through the public API, then: every logged reward term is finite, the style reward is defined,
+//! a reloaded checkpoint gives identical actions, and the evaluation runs and writes its report.
+
+use physhsi_core::Profile;
+use physhsi_core::config::parse_set;
+use physhsi_core::learn::env::VecEnv;
+use physhsi_core::learn::resume::Checkpoint;
+use physhsi_core::run::eval::{EvalPlan, evaluate};
+use physhsi_core::run::train::{TrainPlan, latest_checkpoint, train};
+use physhsi_core::run::{RunSettings, build_task};
+use physhsi_core::task::{SceneSet, Task};
+use physhsi_task_sit_down::SitDown;
+
+fn small(extra: &[String]) -> RunSettings {
+    let mut sets: Vec<String> = [
+        "env.num_envs=16",
+        "learn.steps_per_env=12",
+        "learn.ppo.minibatches=2",
+        "learn.ppo.epochs=2",
+        "learn.networks.actor_hidden=[64, 64]",
+        "learn.networks.critic_hidden=[64, 64]",
+        "learn.amp.hidden=[64, 64]",
+        "learn.save_every=10",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    sets.extend_from_slice(extra);
+    let sets: Vec<_> = sets.iter().map(|s| parse_set(s).unwrap()).collect();
+    RunSettings::build(&SitDown, Profile::Paper, None, &sets).unwrap()
+}
+
+#[test]
+fn sit_down_trains_reloads_and_evaluates() {
+    let Some(assets) = physhsi_assets::for_test("sit_down_trains_reloads_and_evaluates") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let plan = TrainPlan { out_dir: dir.path().to_path_buf(), iterations: Some(20), resume: None, record: None };
+    train(&SitDown, small(&[]), &assets, &plan).unwrap();
+
+    // Every logged number is finite and the style reward is defined.
+    let log = std::fs::read_to_string(dir.path().join("train.jsonl")).unwrap();
+    let rows: Vec<serde_json::Value> = log.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert_eq!(rows.len(), 20);
+    for row in &rows {
+        let terms = row["reward_terms"].as_object().expect("reward_terms");
+        for name in ["loco", "sit", "dof_vel", "torques", "action_rate", "dof_pos_limits", "torque_limits"] {
+            let v = terms[name].as_f64().unwrap_or(f64::NAN);
+            assert!(v.is_finite(), "reward term {name} = {v} in {row}");
+        }
+        let style = row["reward_style"].as_f64().unwrap_or(f64::NAN);
+        assert!(style.is_finite() && style >= 0.0, "style reward {style}");
+    }
+
+    // A reloaded checkpoint gives bit-identical actions on the same observations.
+    let ck_path = latest_checkpoint(dir.path()).expect("a checkpoint");
+    let a = Checkpoint::load(&ck_path).unwrap();
+    let b = Checkpoint::load(&ck_path).unwrap();
+    let mut settings = small(&[]);
+    let mut built = build_task(&SitDown, &mut settings, &assets).unwrap();
+    let obs = built.env.reset(9).unwrap();
+    let act_a = a.learner.ac.act_deterministic(&obs.actor).unwrap();
+    let act_b = b.learner.ac.act_deterministic(&obs.actor).unwrap();
+    assert_eq!(act_a.data, act_b.data);
+    assert!(act_a.data.iter().all(|v| v.is_finite()));
+
+    // The evaluation protocol runs and writes its reports.
+    let overrides = SitDown.evaluation_overrides(SceneSet::Full);
+    let eval_plan = EvalPlan {
+        checkpoint: ck_path,
+        episodes: 4,
+        seeds: 2,
+        scenes: "full".into(),
+        out_dir: dir.path().join("eval"),
+    };
+    let settings = small(&[overrides, vec!["task.episode_length_s=1.0".into()]].concat());
+    let report = evaluate(&SitDown, "sit_down", settings, &assets, &eval_plan).unwrap();
+    assert_eq!(report.success_rate_per_seed.len(), 2);
+    assert!((0.0..=1.0).contains(&report.success_rate_mean));
+    assert_eq!(report.end_reasons.values().sum::<usize>(), 8);
+    assert!(report.naturalness.disc_feature_nn_distance.is_some_and(f32::is_finite));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("eval/eval.json")).unwrap()).unwrap();
+    for key in ["success_rate_mean", "success_rate_std", "episodes", "seeds", "scenes", "mean_episode_length_s"] {
+        assert!(json.get(key).is_some(), "eval.json lacks {key}");
+    }
+    assert!(dir.path().join("eval/eval.md").is_file());
+}
