@@ -37,9 +37,16 @@ pub fn log_world(rec: &mut Recorder, time: Time, env: usize, world: &World) -> p
                     let color = if s.name.starts_with("robot/") { Color::GREY } else { Color::BROWN };
                     (Shape::Box { size: half_extents * 2.0 }, color)
                 }
-                ShapeKind::Plane => (Shape::Box { size: physhsi_math::Vec3::new(20.0, 20.0, 0.001) }, Color::rgba(0.3, 0.3, 0.3, 0.4)),
+                ShapeKind::Plane => (
+                    Shape::Box { size: physhsi_math::Vec3::new(20.0, 20.0, 0.001) },
+                    Color::rgba(0.3, 0.3, 0.3, 0.4),
+                ),
             };
-            Entity::new(format!("env{env}/{}", s.name), WORLD_FRAME).with(Primitive::new(shape, iso(&s.pos, &s.rot), color))
+            Entity::new(format!("env{env}/{}", s.name), WORLD_FRAME).with(Primitive::new(
+                shape,
+                iso(&s.pos, &s.rot),
+                color,
+            ))
         })
         .collect();
     rec.scene_snapshot(&format!("{SCENE}/env{env}"), time, &entities)

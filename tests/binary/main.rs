@@ -11,8 +11,9 @@ fn every_built_in_task_is_registered_once() {
     let out = physhsi().arg("list").output().unwrap();
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
-    for task in ["sit_down"] {
-        assert_eq!(text.lines().filter(|l| l.split_whitespace().next() == Some(task)).count(), 1, "{text}");
+    const BUILT_IN: &[&str] = &["sit_down"];
+    for task in BUILT_IN {
+        assert_eq!(text.lines().filter(|l| l.split_whitespace().next() == Some(*task)).count(), 1, "{text}");
     }
 }
 

@@ -35,7 +35,8 @@ fn small(extra: &[String]) -> RunSettings {
 fn sit_down_trains_reloads_and_evaluates() {
     let Some(assets) = physhsi_assets::for_test("sit_down_trains_reloads_and_evaluates") else { return };
     let dir = tempfile::tempdir().unwrap();
-    let plan = TrainPlan { out_dir: dir.path().to_path_buf(), iterations: Some(20), resume: None, record: None };
+    let plan =
+        TrainPlan { out_dir: dir.path().to_path_buf(), iterations: Some(20), resume: None, record: None };
     train(&SitDown, small(&[]), &assets, &plan).unwrap();
 
     // Every logged number is finite and the style reward is defined.
@@ -81,7 +82,9 @@ fn sit_down_trains_reloads_and_evaluates() {
     assert!(report.naturalness.disc_feature_nn_distance.is_some_and(f32::is_finite));
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("eval/eval.json")).unwrap()).unwrap();
-    for key in ["success_rate_mean", "success_rate_std", "episodes", "seeds", "scenes", "mean_episode_length_s"] {
+    for key in
+        ["success_rate_mean", "success_rate_std", "episodes", "seeds", "scenes", "mean_episode_length_s"]
+    {
         assert!(json.get(key).is_some(), "eval.json lacks {key}");
     }
     assert!(dir.path().join("eval/eval.md").is_file());

@@ -64,7 +64,9 @@ fn hold(model: &std::sync::Arc<G1Model>, pose: &StablePose) -> f32 {
 #[test]
 #[ignore = "known failure: 35 % seated with box colliders (see the module doc)"]
 fn stable_sitting_poses_stay_seated_under_pd_hold() {
-    let Some(assets) = physhsi_assets::for_test("stable_sitting_poses_stay_seated_under_pd_hold") else { return };
+    let Some(assets) = physhsi_assets::for_test("stable_sitting_poses_stay_seated_under_pd_hold") else {
+        return;
+    };
     let poses = StablePose::read_dir(&assets.stable_sit_dir()).expect("stable poses");
     assert_eq!(poses.len(), 136, "the release ships 136 stable sitting poses");
     let model = G1Model::load(&assets, &ModelOptions::default()).expect("model");

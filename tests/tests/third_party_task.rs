@@ -26,13 +26,20 @@ fn an_unknown_task_exits_with_2_and_lists_the_known_ones() {
 
 #[test]
 fn the_fixture_task_trains_and_writes_a_checkpoint() {
-    let Some(assets) = physhsi_assets::for_test("the_fixture_task_trains_and_writes_a_checkpoint") else { return };
+    let Some(assets) = physhsi_assets::for_test("the_fixture_task_trains_and_writes_a_checkpoint") else {
+        return;
+    };
     let dir = tempfile::tempdir().unwrap();
     let out = fixture()
         .env("PHYSHSI_ASSETS", assets.root())
         .args(["run", "fixture_stand", "--mode", "train", "--envs", "2", "--iterations", "2", "--seed", "3"])
         .args(["--set", "learn.steps_per_env=8", "--set", "learn.ppo.minibatches=2"])
-        .args(["--set", "learn.networks.actor_hidden=[32, 32]", "--set", "learn.networks.critic_hidden=[32, 32]"])
+        .args([
+            "--set",
+            "learn.networks.actor_hidden=[32, 32]",
+            "--set",
+            "learn.networks.critic_hidden=[32, 32]",
+        ])
         .arg("--out")
         .arg(dir.path())
         .output()
@@ -43,5 +50,11 @@ fn the_fixture_task_trains_and_writes_a_checkpoint() {
     assert!(log.lines().next().unwrap().contains("pelvis_height"), "every reward term is logged: {log}");
     let config = std::fs::read_to_string(dir.path().join("config.toml")).unwrap();
     assert!(config.contains("target_height"), "the effective config is written: {config}");
-    assert!(std::fs::read_dir(dir.path()).unwrap().any(|e| e.unwrap().file_name().to_string_lossy().ends_with(".ckpt")));
+    assert!(
+        std::fs::read_dir(dir.path()).unwrap().any(|e| e
+            .unwrap()
+            .file_name()
+            .to_string_lossy()
+            .ends_with(".ckpt"))
+    );
 }

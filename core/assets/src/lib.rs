@@ -56,10 +56,7 @@ impl Assets {
                 return Ok(Self::at(dir));
             }
         }
-        Err(AssetsError::Missing {
-            path: candidates[0].clone(),
-            what: "the shared data folder",
-        })
+        Err(AssetsError::Missing { path: candidates[0].clone(), what: "the shared data folder" })
     }
 
     /// Uses `root` as the data folder without checking it.
@@ -116,11 +113,7 @@ impl Assets {
 
     /// Returns `path` if it exists, else an error saying what it should have held.
     pub fn require(&self, path: PathBuf, what: &'static str) -> Result<PathBuf, AssetsError> {
-        if path.exists() {
-            Ok(path)
-        } else {
-            Err(AssetsError::Missing { path, what })
-        }
+        if path.exists() { Ok(path) } else { Err(AssetsError::Missing { path, what }) }
     }
 }
 

@@ -30,7 +30,12 @@ pub fn run(command: BenchCommand) -> anyhow::Result<()> {
         }
         BenchCommand::Learn(args) => {
             let report = physhsi_learn::bench::run(&args)?;
-            if args.json { print_json(&report, false) } else { Ok(println!("{report}")) }
+            if args.json {
+                print_json(&report, false)
+            } else {
+                println!("{report}");
+                Ok(())
+            }
         }
         BenchCommand::Motion(args) => {
             let report = physhsi_motion::bench::run(&args)?;
@@ -38,7 +43,12 @@ pub fn run(command: BenchCommand) -> anyhow::Result<()> {
         }
         BenchCommand::Perception(args) => {
             let report = physhsi_sensors::bench::run(&args)?;
-            if args.json { print_json(&report, false) } else { Ok(println!("{report}")) }
+            if args.json {
+                print_json(&report, false)
+            } else {
+                println!("{report}");
+                Ok(())
+            }
         }
     }
 }

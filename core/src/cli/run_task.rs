@@ -3,8 +3,8 @@
 use crate::config::parse_set;
 use crate::profile::Profile;
 use crate::run::RunSettings;
-use crate::run::train::{RecordPlan, TrainPlan, latest_checkpoint, train};
 use crate::run::eval::{EvalPlan, evaluate};
+use crate::run::train::{RecordPlan, TrainPlan, latest_checkpoint, train};
 use crate::task::{SceneSet, find_task};
 use clap::{Args, ValueEnum};
 use physhsi_assets::Assets;
@@ -93,7 +93,10 @@ pub struct RunArgs {
     pub record_steps: u64,
 }
 
-fn settings(source: &ConfigSource, extra: Vec<String>) -> anyhow::Result<(Box<dyn crate::task::Task>, RunSettings)> {
+fn settings(
+    source: &ConfigSource,
+    extra: Vec<String>,
+) -> anyhow::Result<(Box<dyn crate::task::Task>, RunSettings)> {
     let registration = find_task(&source.task)?;
     let task = (registration.make)();
     let mut sets = Vec::new();
@@ -137,8 +140,11 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
             } else {
                 None
             };
-            let record =
-                args.record.clone().map(|path| RecordPlan { path, envs: args.record_envs, steps: args.record_steps });
+            let record = args.record.clone().map(|path| RecordPlan {
+                path,
+                envs: args.record_envs,
+                steps: args.record_steps,
+            });
             let plan = TrainPlan { out_dir, iterations: args.iterations, resume, record };
             train(&*task, settings, &assets, &plan)
         }
@@ -146,7 +152,10 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
             let checkpoint = match args.checkpoint.clone() {
                 Some(c) => c,
                 None => latest_checkpoint(&out_dir).ok_or_else(|| {
-                    anyhow::anyhow!("--mode eval needs --checkpoint (no model_<iteration>.ckpt in {})", out_dir.display())
+                    anyhow::anyhow!(
+                        "--mode eval needs --checkpoint (no model_<iteration>.ckpt in {})",
+                        out_dir.display()
+                    )
                 })?,
             };
             let plan = EvalPlan {

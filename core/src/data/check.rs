@@ -93,7 +93,14 @@ fn hold(model: &Arc<G1Model>, state: &MotionState, hold_s: f32, late: bool) -> a
     let mut q = [0.0; 29];
     q.copy_from_slice(&state.joint_pos);
     let zero = Vec3::zeros();
-    world.write_robot_state(&RobotStateWrite { root_pos: state.root_pos, root_rot: state.root_rot, lin_vel: zero, ang_vel: zero, q, qd: [0.0; 29] })?;
+    world.write_robot_state(&RobotStateWrite {
+        root_pos: state.root_pos,
+        root_rot: state.root_rot,
+        lin_vel: zero,
+        ang_vel: zero,
+        q,
+        qd: [0.0; 29],
+    })?;
     world.reset_delay_buffer();
     let default = *world.default_pose();
     let mut action = [0.0; 29];
@@ -133,16 +140,22 @@ fn summarize(skill: &str, results: &[HoldResult]) -> SkillSummary {
         holds: results.len(),
         drift_median_m: drifts.get(drifts.len() / 2).copied().unwrap_or(0.0),
         drift_max_m: drifts.last().copied().unwrap_or(0.0),
-        height_error_mean_m: finite.iter().map(|r| r.height_error.abs()).sum::<f32>() / finite.len().max(1) as f32,
+        height_error_mean_m: finite.iter().map(|r| r.height_error.abs()).sum::<f32>()
+            / finite.len().max(1) as f32,
         fell_fraction: results.iter().filter(|r| r.fell).count() as f32 / results.len().max(1) as f32,
-        rests_on_object_fraction: (!rests.is_empty()).then(|| rests.iter().filter(|&&b| b).count() as f32 / rests.len() as f32),
+        rests_on_object_fraction: (!rests.is_empty())
+            .then(|| rests.iter().filter(|&&b| b).count() as f32 / rests.len() as f32),
     }
 }
 
 /// Runs the check and returns one summary per skill.
 pub fn check(args: &CheckArgs) -> anyhow::Result<Vec<SkillSummary>> {
     anyhow::ensure!(args.phases > 0, "--phases must be at least 1");
-    anyhow::ensure!(args.hold > 0.0 && args.hold.is_finite(), "--hold must be a positive duration, got {}", args.hold);
+    anyhow::ensure!(
+        args.hold > 0.0 && args.hold.is_finite(),
+        "--hold must be a positive duration, got {}",
+        args.hold
+    );
     let skills = SkillConfig::read(&args.skill_config)?;
     let lib = MotionLib::from_skill_config(&skills, LibraryOptions::default())?;
     let assets = Assets::locate()?;
@@ -166,7 +179,9 @@ pub fn run(args: &CheckArgs) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string(&rows)?);
         return Ok(());
     }
-    println!("| skill | holds | drift median (m) | drift max (m) | height error (m) | fell | rests on object |");
+    println!(
+        "| skill | holds | drift median (m) | drift max (m) | height error (m) | fell | rests on object |"
+    );
     println!("|---|---|---|---|---|---|---|");
     for r in rows {
         let rest = r.rests_on_object_fraction.map_or("–".to_string(), |f| format!("{:.0} %", 100.0 * f));

@@ -33,7 +33,12 @@ pub fn run(args: &ReplayArgs) -> anyhow::Result<()> {
             let size = track.size.unwrap_or([0.4, 0.4, 0.02]);
             let half = physhsi_math::Vec3::new(size[0] / 2.0, size[1] / 2.0, size[2] / 2.0);
             let name = format!("{:?}", track.kind).to_lowercase();
-            Some(world.add_static_box(&name, half, physhsi_math::Vec3::zeros(), physhsi_math::Quat::identity())?)
+            Some(world.add_static_box(
+                &name,
+                half,
+                physhsi_math::Vec3::zeros(),
+                physhsi_math::Quat::identity(),
+            )?)
         }
         None => None,
     };

@@ -88,7 +88,11 @@ impl TaskVecEnv {
         let task_obs_dim = task_schema.dim();
         let dt = sim_cfg.dt * sim_cfg.decimation as f32;
         let max_steps = (build.episode_length_s / dt).ceil() as u32;
-        let threads = if cfg.threads == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { cfg.threads };
+        let threads = if cfg.threads == 0 {
+            std::thread::available_parallelism().map_or(1, |n| n.get())
+        } else {
+            cfg.threads
+        };
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
         let spec = make_spec(&build, &rewards, &cfg, &task_schema, dt);
         let shared = Shared {
@@ -186,7 +190,13 @@ impl TaskVecEnv {
     }
 }
 
-fn make_spec(build: &TaskBuild, rewards: &[WeightedReward], cfg: &EnvConfig, task: &ObsSchema, dt: f32) -> EnvSpec {
+fn make_spec(
+    build: &TaskBuild,
+    rewards: &[WeightedReward],
+    cfg: &EnvConfig,
+    task: &ObsSchema,
+    dt: f32,
+) -> EnvSpec {
     let mut actor = Vec::new();
     for k in 0..cfg.history_length {
         let age = cfg.history_length - 1 - k;
@@ -202,7 +212,8 @@ fn make_spec(build: &TaskBuild, rewards: &[WeightedReward], cfg: &EnvConfig, tas
     if !build.task_obs_in_history {
         actor.extend(task.slices.iter().map(|s| (format!("task.{}", s.name), s.len)));
     }
-    let mut critic: Vec<(String, usize)> = proprio_schema().iter().map(|(n, l)| (format!("clean.{n}"), *l)).collect();
+    let mut critic: Vec<(String, usize)> =
+        proprio_schema().iter().map(|(n, l)| (format!("clean.{n}"), *l)).collect();
     critic.push(("lin_vel".to_string(), 3));
     critic.extend(task.slices.iter().map(|s| (format!("true.{}", s.name), s.len)));
     let amp_obs = build.amp_layout.as_ref().map(|layout| {
@@ -221,7 +232,10 @@ fn make_spec(build: &TaskBuild, rewards: &[WeightedReward], cfg: &EnvConfig, tas
         critic_obs: ObsSchema::new(critic),
         action_dim: NUM_JOINTS,
         amp_obs,
-        reward_terms: rewards.iter().map(|w| RewardTerm { name: w.term.name().to_string(), group: w.term.group() }).collect(),
+        reward_terms: rewards
+            .iter()
+            .map(|w| RewardTerm { name: w.term.name().to_string(), group: w.term.group() })
+            .collect(),
         info_names,
         dt,
     }
@@ -241,7 +255,9 @@ impl VecEnv for TaskVecEnv {
         let shared = &self.shared;
         let obs: Vec<(Vec<f32>, Vec<f32>)> = self
             .pool
-            .install(|| self.slots.par_iter_mut().map(|s| s.reset(shared)).collect::<anyhow::Result<Vec<_>>>())
+            .install(|| {
+                self.slots.par_iter_mut().map(|s| s.reset(shared)).collect::<anyhow::Result<Vec<_>>>()
+            })
             .map_err(env_error)?;
         let (actor, critic): (Vec<_>, Vec<_>) = obs.into_iter().unzip();
         Ok(Observations {
@@ -316,7 +332,12 @@ impl TaskVecEnv {
                 self.blowups += 1;
             }
             if let Some(reason) = o.reason {
-                self.last_ends.push(EpisodeEnd { env: i, reason, steps: o.episode_steps, info: o.info.clone() });
+                self.last_ends.push(EpisodeEnd {
+                    env: i,
+                    reason,
+                    steps: o.episode_steps,
+                    info: o.info.clone(),
+                });
             }
             if let Some(t) = o.terminal_critic {
                 terminal.push((i, t));

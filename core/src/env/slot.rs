@@ -81,7 +81,15 @@ impl Slot {
         let frame = if shared.task_obs_in_history { PROPRIO_DIM + shared.task_obs_dim } else { PROPRIO_DIM };
         let memory = StepMemory::at_reset(&world);
         let amp = shared.amp_layout.as_ref().map(|l| ObsHistory::new(shared.cfg.amp_window, l.dim()));
-        Self { world, task, rng, memory, step: 0, history: ObsHistory::new(shared.cfg.history_length, frame), amp }
+        Self {
+            world,
+            task,
+            rng,
+            memory,
+            step: 0,
+            history: ObsHistory::new(shared.cfg.history_length, frame),
+            amp,
+        }
     }
 
     /// The snapshot of the current state.
@@ -151,7 +159,8 @@ impl Slot {
         let mut out = vec![0.0; PROPRIO_DIM];
         write_proprio(s, &shared.cfg.proprio, Some(self.memory.prev_feet), None, &mut out);
         out.extend_from_slice((s.base.lin_vel_local() * shared.cfg.critic_lin_vel_scale).as_slice());
-        let names: Vec<String> = self.task.observed_objects().into_iter().map(|(n, _)| n.to_string()).collect();
+        let names: Vec<String> =
+            self.task.observed_objects().into_iter().map(|(n, _)| n.to_string()).collect();
         let truth: Vec<ObjectEstimate> = names
             .iter()
             .map(|n| match s.object(n) {

@@ -111,10 +111,10 @@ pub fn write_proprio(
         k += 3;
     }
     out[k..k + NUM_JOINTS].copy_from_slice(&s.action);
-    if let Some(rng) = noise_rng {
-        if cfg.noise.enabled {
-            add_noise(cfg, rng, out);
-        }
+    if let Some(rng) = noise_rng
+        && cfg.noise.enabled
+    {
+        add_noise(cfg, rng, out);
     }
 }
 

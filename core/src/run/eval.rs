@@ -116,7 +116,8 @@ pub fn nn_distance(a: &Matrix, b: &Matrix) -> f32 {
         }
     }
     let sd: Vec<f32> = var.iter().map(|v| v.sqrt().max(1e-3)).collect();
-    let norm = |row: &[f32]| -> Vec<f32> { row.iter().zip(&mean).zip(&sd).map(|((v, m), s)| (v - m) / s).collect() };
+    let norm =
+        |row: &[f32]| -> Vec<f32> { row.iter().zip(&mean).zip(&sd).map(|((v, m), s)| (v - m) / s).collect() };
     let bn: Vec<Vec<f32>> = (0..b.rows).map(|r| norm(b.row(r))).collect();
     let total: f32 = (0..a.rows)
         .map(|r| {
@@ -131,7 +132,13 @@ pub fn nn_distance(a: &Matrix, b: &Matrix) -> f32 {
 }
 
 /// Runs the protocol and writes `eval.json` and `eval.md` into the output folder.
-pub fn evaluate(task: &dyn Task, task_name: &str, mut settings: RunSettings, assets: &Assets, plan: &EvalPlan) -> anyhow::Result<EvalReport> {
+pub fn evaluate(
+    task: &dyn Task,
+    task_name: &str,
+    mut settings: RunSettings,
+    assets: &Assets,
+    plan: &EvalPlan,
+) -> anyhow::Result<EvalReport> {
     anyhow::ensure!(plan.episodes > 0 && plan.seeds > 0, "--episodes and --seeds must be at least 1");
     let ck = Checkpoint::load(&plan.checkpoint)?;
     std::fs::create_dir_all(&plan.out_dir)?;
@@ -172,13 +179,16 @@ pub fn evaluate(task: &dyn Task, task_name: &str, mut settings: RunSettings, ass
             let out = built.env.step(&actions)?;
             if let Some(amp) = &out.amp {
                 amp_dim = amp.cols;
-                if guard % 10 == 0 && policy_windows.len() < 512 * amp.cols {
+                if guard.is_multiple_of(10) && policy_windows.len() < 512 * amp.cols {
                     policy_windows.extend_from_slice(amp.row((guard as usize / 10) % n));
                 }
             }
             for i in 0..n {
                 let Some(s) = built.env.snapshot(i) else { continue };
-                let feet = [(s.links.left_foot.pos, s.contacts.left_foot), (s.links.right_foot.pos, s.contacts.right_foot)];
+                let feet = [
+                    (s.links.left_foot.pos, s.contacts.left_foot),
+                    (s.links.right_foot.pos, s.contacts.right_foot),
+                ];
                 if let Some(prev) = prev_feet[i] {
                     for (k, (pos, force)) in feet.iter().enumerate() {
                         if *force > 50.0 {
@@ -194,8 +204,8 @@ pub fn evaluate(task: &dyn Task, task_name: &str, mut settings: RunSettings, ass
                     h.remove(0);
                 }
                 if h.len() == 4 {
-                    for j in 0..29 {
-                        let d3 = (h[3][j] - 3.0 * h[2][j] + 3.0 * h[1][j] - h[0][j]) / dt.powi(3);
+                    for (((a, b), c), d) in h[3].iter().zip(&h[2]).zip(&h[1]).zip(&h[0]) {
+                        let d3 = (a - 3.0 * b + 3.0 * c - d) / dt.powi(3);
                         jerk_sum += (d3 as f64).powi(2);
                         jerk_n += 1;
                     }
@@ -219,17 +229,18 @@ pub fn evaluate(task: &dyn Task, task_name: &str, mut settings: RunSettings, ass
         episodes_total += done_eps;
         blowups += built.env.blowups();
         per_seed.push(successes as f32 / done_eps as f32);
-        if expert_windows.is_none() {
-            if let Some(mut expert) = built.expert.take() {
-                let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed_value);
-                expert_windows = Some((expert.sample(2048, &mut rng)?, expert.sample(256, &mut rng)?));
-            }
+        if expert_windows.is_none()
+            && let Some(mut expert) = built.expert.take()
+        {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed_value);
+            expert_windows = Some((expert.sample(2048, &mut rng)?, expert.sample(256, &mut rng)?));
         }
     }
     let (mean, std, ci) = mean_std_ci(&per_seed);
     let (nn, nn_ref) = match (&expert_windows, amp_dim) {
         (Some((reference, held_out)), d) if d > 0 && !policy_windows.is_empty() => {
-            let policy = Matrix::from_vec(policy_windows.len() / d, d, policy_windows.clone(), "policy windows")?;
+            let policy =
+                Matrix::from_vec(policy_windows.len() / d, d, policy_windows.clone(), "policy windows")?;
             (Some(nn_distance(&policy, reference)), Some(nn_distance(held_out, reference)))
         }
         _ => (None, None),
@@ -254,7 +265,10 @@ pub fn evaluate(task: &dyn Task, task_name: &str, mut settings: RunSettings, ass
         },
         blowups,
     };
-    crate::io::write_atomic(&plan.out_dir.join("eval.json"), serde_json::to_string_pretty(&report)?.as_bytes())?;
+    crate::io::write_atomic(
+        &plan.out_dir.join("eval.json"),
+        serde_json::to_string_pretty(&report)?.as_bytes(),
+    )?;
     crate::io::write_atomic(&plan.out_dir.join("eval.md"), markdown(&report).as_bytes())?;
     Ok(report)
 }

@@ -49,19 +49,28 @@ pub fn default_table(task: &dyn Task, profile: Profile) -> Result<Table, ConfigE
     let mut rewards = Table::new();
     rewards.insert(
         "regularization".into(),
-        Value::Table(config::to_table("rewards.regularization", &RegularizationConfig::for_profile(profile))?),
+        Value::Table(config::to_table(
+            "rewards.regularization",
+            &RegularizationConfig::for_profile(profile),
+        )?),
     );
     t.insert("rewards".into(), Value::Table(rewards));
     t.insert("learn".into(), Value::Table(config::to_table("learn", &LearnConfig::for_profile(profile))?));
-    let task_table =
-        task.default_config(profile).map_err(|e| ConfigError::Invalid { section: "task".into(), message: e.to_string() })?;
+    let task_table = task
+        .default_config(profile)
+        .map_err(|e| ConfigError::Invalid { section: "task".into(), message: e.to_string() })?;
     t.insert("task".into(), Value::Table(task_table));
     Ok(t)
 }
 
 impl RunSettings {
     /// Layers the profile defaults, `file` and `sets` (already parsed `key=value` pairs).
-    pub fn build(task: &dyn Task, fallback: Profile, file: Option<&Path>, sets: &[(String, Value)]) -> Result<Self, ConfigError> {
+    pub fn build(
+        task: &dyn Task,
+        fallback: Profile,
+        file: Option<&Path>,
+        sets: &[(String, Value)],
+    ) -> Result<Self, ConfigError> {
         let file_table = file.map(config::read_file).transpose()?;
         let profile = config::requested_profile(file_table.as_ref(), sets, fallback)?;
         let defaults = default_table(task, profile)?;
@@ -81,6 +90,7 @@ impl RunSettings {
 
     /// The effective configuration as TOML text.
     pub fn to_toml(&self) -> String {
-        toml::to_string_pretty(&self.effective).unwrap_or_else(|e| format!("# cannot print the configuration: {e}\n"))
+        toml::to_string_pretty(&self.effective)
+            .unwrap_or_else(|e| format!("# cannot print the configuration: {e}\n"))
     }
 }

@@ -36,7 +36,8 @@ pub fn latest_checkpoint(dir: &Path) -> Option<PathBuf> {
     entries
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter_map(|p| {
-            let it: usize = p.file_name()?.to_str()?.strip_prefix("model_")?.strip_suffix(".ckpt")?.parse().ok()?;
+            let it: usize =
+                p.file_name()?.to_str()?.strip_prefix("model_")?.strip_suffix(".ckpt")?.parse().ok()?;
             Some((it, p))
         })
         .max_by_key(|(it, _)| *it)
@@ -44,7 +45,12 @@ pub fn latest_checkpoint(dir: &Path) -> Option<PathBuf> {
 }
 
 /// Trains `task` with `settings`, writing into `plan.out_dir`.
-pub fn train(task: &dyn Task, mut settings: RunSettings, assets: &Assets, plan: &TrainPlan) -> anyhow::Result<()> {
+pub fn train(
+    task: &dyn Task,
+    mut settings: RunSettings,
+    assets: &Assets,
+    plan: &TrainPlan,
+) -> anyhow::Result<()> {
     std::fs::create_dir_all(&plan.out_dir)
         .map_err(|e| anyhow::anyhow!("cannot create output folder {}: {e}", plan.out_dir.display()))?;
     let mut built = build_task(task, &mut settings, assets)?;

@@ -7,8 +7,8 @@
 //! [`ObjectEstimate`] is one implementation for both.
 
 use super::{Pose, Snapshot};
-pub use physhsi_perception::estimator::{EstimateState, ObjectEstimate};
 use physhsi_math::{Quat, Vec3};
+pub use physhsi_perception::estimator::{EstimateState, ObjectEstimate};
 
 /// Turns a true object pose into what the policy perceives (training-time perception model).
 pub trait Mask: Send {

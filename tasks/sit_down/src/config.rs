@@ -2,8 +2,8 @@
 //! release's under `profile = "official"`.
 
 use crate::rewards::SitRewardConfig;
-use physhsi_core::task::SceneSet;
 use physhsi_core::Profile;
+use physhsi_core::task::SceneSet;
 use serde::{Deserialize, Serialize};
 
 /// A uniform range `[lo, hi]`.

@@ -65,7 +65,8 @@ impl SitDownEnv {
     pub fn succeeded(&self, s: &Snapshot) -> bool {
         let Some((seat, chair_yaw)) = seat_of(s) else { return false };
         let close = (s.links.pelvis_contact.pos - seat).norm() < self.cfg.success.distance;
-        let aligned = wrap_angle(heading(&s.base.rot) - chair_yaw).abs() < self.cfg.success.heading_deg.to_radians();
+        let aligned =
+            wrap_angle(heading(&s.base.rot) - chair_yaw).abs() < self.cfg.success.heading_deg.to_radians();
         close && aligned
     }
 }
@@ -97,7 +98,10 @@ fn in_distribution_chair(
 
 fn seat_of(s: &Snapshot) -> Option<(Vec3, f32)> {
     let c = s.object(CHAIR)?;
-    Some((c.pose.pos + c.pose.rot.transform_vector(&Vec3::new(0.0, 0.0, c.half_extents.z)), heading(&c.pose.rot)))
+    Some((
+        c.pose.pos + c.pose.rot.transform_vector(&Vec3::new(0.0, 0.0, c.half_extents.z)),
+        heading(&c.pose.rot),
+    ))
 }
 
 impl TaskEnv for SitDownEnv {
@@ -130,10 +134,13 @@ impl TaskEnv for SitDownEnv {
             _ => {
                 let (pos, rot) = default_root(world.config().default_root_height);
                 let from_data = match (self.cfg.scene.mode, &motion) {
-                    (SceneSet::InDistribution, Some(m)) => in_distribution_chair(m, &self.cfg, pos, &rot, rng),
+                    (SceneSet::InDistribution, Some(m)) => {
+                        in_distribution_chair(m, &self.cfg, pos, &rot, rng)
+                    }
                     _ => None,
                 };
-                self.placement = from_data.unwrap_or_else(|| random_chair(&self.cfg.scene, [pos.x, pos.y], rng));
+                self.placement =
+                    from_data.unwrap_or_else(|| random_chair(&self.cfg.scene, [pos.x, pos.y], rng));
                 default_state(world, pos, rot, &self.reset_cfg, rng)
             }
         };

@@ -31,7 +31,9 @@ pub const NAME: &str = "sit_down";
 #[derive(Debug, Clone, Copy, Default)]
 pub struct SitDown;
 
-physhsi_core::register_task!(NAME, "walk to a chair anywhere in the room and sit on it", || Box::new(SitDown));
+physhsi_core::register_task!(NAME, "walk to a chair anywhere in the room and sit on it", || Box::new(
+    SitDown
+));
 
 impl Task for SitDown {
     fn default_config(&self, profile: Profile) -> anyhow::Result<toml::Table> {

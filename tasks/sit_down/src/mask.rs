@@ -39,7 +39,12 @@ fn random_rotation(rng: &mut dyn RngCore, max_deg: f32, positive_octant: bool) -
 impl ChairMask {
     /// A mask with `cfg`; call [`Mask::reset`] before use.
     pub fn new(cfg: MaskConfig) -> Self {
-        Self { tag_distance: cfg.tag_distance[0], cfg, coarse_offset: Vec3::zeros(), rotation_offset: Quat::identity() }
+        Self {
+            tag_distance: cfg.tag_distance[0],
+            cfg,
+            coarse_offset: Vec3::zeros(),
+            rotation_offset: Quat::identity(),
+        }
     }
 
     /// The episode's tag distance.
@@ -57,7 +62,8 @@ impl Mask for ChairMask {
             symmetric(rng, self.cfg.coarse_offset_xy),
             symmetric(rng, self.cfg.coarse_offset_z),
         );
-        self.rotation_offset = random_rotation(rng, self.cfg.rotation_offset_deg, self.cfg.positive_octant_axes);
+        self.rotation_offset =
+            random_rotation(rng, self.cfg.rotation_offset_deg, self.cfg.positive_octant_axes);
     }
 
     fn perceive(&mut self, s: &Snapshot, truth: &Pose, rng: &mut dyn RngCore) -> ObjectEstimate {
@@ -120,7 +126,10 @@ mod tests {
             let e = mask.perceive(&s, &truth, &mut rng);
             let err = e.pose.translation.vector - Vec3::new(0.3, 0.0, -0.35);
             assert!(err.iter().all(|c| c.abs() <= cfg.position_noise + 1e-6), "{err:?}");
-            assert!(e.pose.rotation.angle() <= (cfg.rotation_offset_deg + cfg.rotation_noise_deg).to_radians() + 1e-5);
+            assert!(
+                e.pose.rotation.angle()
+                    <= (cfg.rotation_offset_deg + cfg.rotation_noise_deg).to_radians() + 1e-5
+            );
         }
     }
 }

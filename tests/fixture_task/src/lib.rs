@@ -20,9 +20,11 @@ pub const NAME: &str = "fixture_stand";
 #[derive(Debug, Clone, Copy, Default)]
 pub struct FixtureStand;
 
-physhsi_core::register_task!(NAME, "test fixture: keep the pelvis at standing height (third-party crate)", || {
-    Box::new(FixtureStand)
-});
+physhsi_core::register_task!(
+    NAME,
+    "test fixture: keep the pelvis at standing height (third-party crate)",
+    || { Box::new(FixtureStand) }
+);
 
 /// exp(−5·|z_pelvis − target|).
 #[derive(Debug, Clone, Copy)]
@@ -100,7 +102,8 @@ impl Task for FixtureStand {
 
     fn build(&self, ctx: &BuildContext<'_>) -> anyhow::Result<TaskBuild> {
         let target = ctx.config.get("target_height").and_then(toml::Value::as_float).unwrap_or(0.75) as f32;
-        let episode = ctx.config.get("episode_length_s").and_then(toml::Value::as_float).unwrap_or(2.0) as f32;
+        let episode =
+            ctx.config.get("episode_length_s").and_then(toml::Value::as_float).unwrap_or(2.0) as f32;
         let reset = ctx.reset.clone();
         Ok(TaskBuild {
             episode_length_s: episode,
