@@ -13,8 +13,9 @@ fn iso(pos: &physhsi_math::Vec3, rot: &physhsi_math::Quat) -> nalgebra::Isometry
     nalgebra::Isometry3::from_parts(nalgebra::Translation3::from(*pos), *rot)
 }
 
-fn link_frame(env: usize, link: Link) -> String {
-    format!("env{env}/{link:?}").to_lowercase()
+/// The frame name of a link of env `env`: `env<k>/<urdf link name>`.
+pub fn link_frame(env: usize, link: Link) -> String {
+    format!("env{env}/{}", link.urdf_name())
 }
 
 /// Writes the state of `world` (env index `env`) at `time`.

@@ -9,12 +9,14 @@
 //!
 //! **Known failure, hence `#[ignore]`** (run it with `cargo test -p physhsi-tests --test
 //! stable_sitting -- --ignored --nocapture`): measured 48/136 = 35 % seated, median drift 6.6 cm.
-//! The release recorded these poses in PhysX with convex hulls of the meshes; our collision
-//! model uses link-frame boxes, and the pelvis-contour box (bottom 0.152 m below the pelvis, the
-//! mesh's lowest point) has flat corners where the hull is rounded. In a seated, backward-tilted
-//! pelvis those corners sink 2–5 cm into the seat, the contact pushes the pelvis up and forward,
-//! and poses near the seat's front edge slide off. A rounded pelvis collider (sphere or hull) is
-//! the fix under way; the test stays as the acceptance check for it.
+//! What the failing poses show: most rise 3–5 cm in the first steps and creep 2–10 cm forward;
+//! about a fifth slide off the seat's front edge and fall. The release recorded these poses in
+//! PhysX with convex hulls of the meshes; our collision model uses link-frame bounding boxes, and
+//! the pelvis-contour box reaches 0.152 m below the pelvis (the mesh's lowest point) across its
+//! whole footprint while the stored poses put the pelvis only 0.105–0.215 m above the seat top,
+//! so the box starts inside the seat and is pushed out. The most likely fix is a hull-shaped
+//! pelvis collider (and tighter thigh boxes, see `docs/simulation.md`); this test is the
+//! acceptance check for it and is un-ignored when it passes.
 
 use physhsi_math::{Vec3, quat_from_xyzw};
 use physhsi_motion::rsi::StablePose;

@@ -24,6 +24,45 @@ fn an_unknown_task_exits_with_2_and_lists_the_known_ones() {
     assert!(err.contains("unknown task `no_such_task`") && err.contains("fixture_stand"), "{err}");
 }
 
+/// Issue 2 item 8: any run takes `--record out.mcap`; the file holds 50 Hz frame transforms of the
+/// named links and the collision boxes of the robot as scene primitives.
+#[test]
+fn a_run_records_frames_and_collision_primitives_to_mcap() {
+    use physhsi_core::record::RecordingReader;
+    use physhsi_core::record::messages::{FrameTransforms, SceneUpdate};
+    let Some(assets) = physhsi_assets::for_test("a_run_records_frames_and_collision_primitives_to_mcap")
+    else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let mcap = dir.path().join("run.mcap");
+    let out = fixture()
+        .env("PHYSHSI_ASSETS", assets.root())
+        .args(["run", "fixture_stand", "--mode", "train", "--envs", "2", "--iterations", "1"])
+        .args(["--set", "learn.steps_per_env=10", "--set", "learn.ppo.minibatches=1"])
+        .args(["--set", "learn.networks.actor_hidden=[16]", "--set", "learn.networks.critic_hidden=[16]"])
+        .args(["--record-envs", "2", "--record-steps", "6", "--record"])
+        .arg(&mcap)
+        .arg("--out")
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "stderr: {}", String::from_utf8_lossy(&out.stderr));
+    let reader = RecordingReader::open(&mcap).unwrap();
+    let tf: Vec<_> = reader.messages::<FrameTransforms>("/tf").unwrap().map(Result::unwrap).collect();
+    assert_eq!(tf.len(), 12, "6 steps × 2 envs");
+    assert_eq!(tf[2].log_time.nanos() - tf[0].log_time.nanos(), 20_000_000, "50 Hz");
+    let frames: Vec<&str> = tf[0].message.transforms.iter().map(|t| t.child_frame_id.as_str()).collect();
+    assert!(frames.contains(&"env0/pelvis") && frames.contains(&"env0/left_palm_link"), "{frames:?}");
+    let pelvis = tf[0].message.transforms.iter().find(|t| t.child_frame_id == "env0/pelvis").unwrap();
+    let z = pelvis.translation.as_ref().unwrap().z;
+    assert!((0.5..1.0).contains(&z), "pelvis height {z}");
+    let scene: Vec<_> = reader.messages::<SceneUpdate>("/scene/env1").unwrap().map(Result::unwrap).collect();
+    assert_eq!(scene.len(), 6);
+    let boxes: usize = scene[0].message.entities.iter().map(|e| e.cubes.len()).sum();
+    assert!(boxes >= 20, "the robot's collision boxes are drawn: {boxes}");
+}
+
 #[test]
 fn the_fixture_task_trains_and_writes_a_checkpoint() {
     let Some(assets) = physhsi_assets::for_test("the_fixture_task_trains_and_writes_a_checkpoint") else {

@@ -80,7 +80,7 @@ fn object_box(kind: ObjectKind, pos: Vec3, rot: &Quat) -> Option<(Vec3, Vec3, Qu
     }
 }
 
-fn hold(model: &Arc<G1Model>, state: &MotionState, hold_s: f32, late: bool) -> anyhow::Result<HoldResult> {
+fn hold(model: &Arc<G1Model>, state: &MotionState, hold_s: f32) -> anyhow::Result<HoldResult> {
     let cfg = SimConfig::default();
     let mut world = World::new(model.clone(), &cfg)?;
     let object = match (state.object_kind, state.object) {
@@ -126,7 +126,16 @@ fn hold(model: &Arc<G1Model>, state: &MotionState, hold_s: f32, late: bool) -> a
         drift: if fell { f32::INFINITY } else { drift },
         height_error: end.z - state.root_pos.z,
         fell,
-        rests_on_object: (object.is_some() && late).then_some(pelvis_contact && !fell && drift < 0.05),
+        rests_on_object: (object.is_some() && seated_in_reference(state))
+            .then_some(pelvis_contact && !fell && drift < 0.05),
+    })
+}
+
+/// Whether the reference state itself has the pelvis on the object.
+fn seated_in_reference(state: &MotionState) -> bool {
+    state.object.is_some_and(|o| {
+        let d = state.root_pos - o.pos;
+        d.xy().norm() < 0.3 && (0.0..0.3).contains(&d.z)
     })
 }
 
@@ -166,7 +175,7 @@ pub fn check(args: &CheckArgs) -> anyhow::Result<Vec<SkillSummary>> {
         for p in 0..args.phases {
             let frac = p as f32 / args.phases as f32;
             let state = lib.state(i, frac * duration, true);
-            per_skill[c.skill].push(hold(&model, &state, args.hold, frac >= 0.75)?);
+            per_skill[c.skill].push(hold(&model, &state, args.hold)?);
         }
     }
     Ok(lib.skills().iter().zip(&per_skill).map(|(s, r)| summarize(&s.name, r)).collect())

@@ -11,7 +11,11 @@
 //! - `foot_sliding_m_per_s`: mean horizontal speed of a foot while it bears more than 50 N;
 //! - `joint_jerk_rad_per_s3`: RMS third time-derivative of the joint angles.
 
+use super::trajectories::{Trajectory, to_object_frame, yaw_of};
 use super::{RunSettings, build_task};
+
+/// Episodes of the first seed drawn in `trajectories.png`.
+const MAX_TRAJECTORIES: usize = 100;
 use crate::task::Task;
 use physhsi_assets::Assets;
 use physhsi_learn::env::VecEnv;
@@ -152,6 +156,7 @@ pub fn evaluate(
     let (mut jerk_sum, mut jerk_n) = (0.0f64, 0u64);
     let mut blowups = 0;
     let mut expert_windows = None;
+    let mut trajectories: Vec<Trajectory> = Vec::new();
     for seed in 0..plan.seeds {
         let mut built = build_task(task, &mut settings, assets)?;
         anyhow::ensure!(
@@ -166,6 +171,8 @@ pub fn evaluate(
         let success_col = ck.spec.info_names.iter().position(|s| s == "success");
         let mut q_hist: Vec<Vec<[f32; 29]>> = vec![Vec::new(); n];
         let mut prev_feet: Vec<Option<[physhsi_math::Vec3; 2]>> = vec![None; n];
+        let mut paths: Vec<Vec<physhsi_math::Vec3>> = vec![Vec::new(); n];
+        let mut objects: Vec<Option<(physhsi_math::Vec3, f32)>> = vec![None; n];
         let (mut done_eps, mut successes) = (0usize, 0usize);
         let mut guard = 0u64;
         while done_eps < plan.episodes {
@@ -183,8 +190,15 @@ pub fn evaluate(
                     policy_windows.extend_from_slice(amp.row((guard as usize / 10) % n));
                 }
             }
+            let ended: Vec<usize> = built.env.last_episode_ends().iter().map(|e| e.env).collect();
             for i in 0..n {
                 let Some(s) = built.env.snapshot(i) else { continue };
+                // Snapshots of envs that just ended already show their next episode.
+                if seed == 0 && trajectories.len() < MAX_TRAJECTORIES && !ended.contains(&i) {
+                    paths[i].push(s.base.pos);
+                    objects[i] =
+                        s.objects.iter().find(|o| o.enabled).map(|o| (o.pose.pos, yaw_of(&o.pose.rot)));
+                }
                 let feet = [
                     (s.links.left_foot.pos, s.contacts.left_foot),
                     (s.links.right_foot.pos, s.contacts.right_foot),
@@ -216,11 +230,20 @@ pub fn evaluate(
                     break;
                 }
                 q_hist[end.env].clear();
+                let success = success_col.is_some_and(|c| end.info.get(c).copied().unwrap_or(0.0) > 0.5);
+                let path = std::mem::take(&mut paths[end.env]);
+                if let (true, Some((pos, yaw)), false) = (
+                    seed == 0 && trajectories.len() < MAX_TRAJECTORIES,
+                    objects[end.env].take(),
+                    path.is_empty(),
+                ) {
+                    trajectories.push(Trajectory { points: to_object_frame(&path, &pos, yaw), success });
+                }
                 prev_feet[end.env] = None;
                 done_eps += 1;
                 steps_total += end.steps as u64;
                 *reasons.entry(end.reason.to_string()).or_default() += 1;
-                if success_col.is_some_and(|c| end.info.get(c).copied().unwrap_or(0.0) > 0.5) {
+                if success {
                     successes += 1;
                 }
             }

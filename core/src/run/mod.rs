@@ -4,6 +4,7 @@ mod build;
 pub mod eval;
 mod settings;
 pub mod train;
+pub mod trajectories;
 
 pub use build::{BuiltTask, build_task};
 pub use settings::{RunSettings, default_table};
