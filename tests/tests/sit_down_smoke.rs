@@ -88,5 +88,6 @@ fn sit_down_trains_reloads_and_evaluates() {
         assert!(json.get(key).is_some(), "eval.json lacks {key}");
     }
     assert!(dir.path().join("eval/eval.md").is_file());
-    assert!(std::fs::metadata(dir.path().join("eval/trajectories.png")).is_ok_and(|m| m.len() > 1000));
+    let png = std::fs::metadata(dir.path().join("eval/trajectories.png"));
+    assert!(png.as_ref().is_ok_and(|m| m.len() > 1000), "{png:?}");
 }

@@ -288,6 +288,10 @@ pub fn evaluate(
         },
         blowups,
     };
+    if !trajectories.is_empty() {
+        let title = format!("{task_name}: {} episodes, scenes {}", trajectories.len(), plan.scenes);
+        super::trajectories::plot(&plan.out_dir.join("trajectories.png"), &title, &trajectories)?;
+    }
     crate::io::write_atomic(
         &plan.out_dir.join("eval.json"),
         serde_json::to_string_pretty(&report)?.as_bytes(),
