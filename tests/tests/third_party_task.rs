@@ -60,7 +60,8 @@ fn a_run_records_frames_and_collision_primitives_to_mcap() {
     let scene: Vec<_> = reader.messages::<SceneUpdate>("/scene/env1").unwrap().map(Result::unwrap).collect();
     assert_eq!(scene.len(), 6);
     let boxes: usize = scene[0].message.entities.iter().map(|e| e.cubes.len()).sum();
-    assert!(boxes >= 20, "the robot's collision boxes are drawn: {boxes}");
+    let model = physhsi_sim::G1Model::load(&assets, &Default::default()).unwrap();
+    assert_eq!(boxes, model.colliders().len() + 1, "every robot collision box and the ground are drawn");
 }
 
 #[test]
