@@ -14,9 +14,11 @@
 //! PhysX with convex hulls of the meshes; our collision model uses link-frame bounding boxes, and
 //! the pelvis-contour box reaches 0.152 m below the pelvis (the mesh's lowest point) across its
 //! whole footprint while the stored poses put the pelvis only 0.105–0.215 m above the seat top,
-//! so the box starts inside the seat and is pushed out. The most likely fix is a hull-shaped
-//! pelvis collider (and tighter thigh boxes, see `docs/simulation.md`); this test is the
-//! acceptance check for it and is un-ignored when it passes.
+//! so the box starts inside the seat and is pushed out. An experiment with a sphere (r 0.062 m,
+//! the contour's rounded bottom) in place of that box raised the seated share only to 45 %, so
+//! the pelvis shape is one cause among others still open (the too-deep thigh boxes of
+//! `docs/simulation.md`, the gravity sag of a pure PD hold, friction). This test is the acceptance
+//! check for the fix and is un-ignored when it passes.
 
 use physhsi_math::{Vec3, quat_from_xyzw};
 use physhsi_motion::rsi::StablePose;
