@@ -9,7 +9,7 @@
 //! the true tag position in the camera frame.
 
 use crate::render::{RenderOptions, Renderer};
-use crate::scene::{Scene, SceneBox, ScenePlane, TagPlacement};
+use crate::scene::{Scene, SceneBox, TagPlacement};
 use anyhow::Context;
 use nalgebra::{UnitQuaternion, Vector3};
 use physhsi_perception::camera::{PinholeCamera, link_to_optical};
@@ -118,17 +118,9 @@ fn make_frames(args: &BenchArgs, camera: &PinholeCamera) -> anyhow::Result<Vec<F
             let box_pose = pose_from(Vector3::zeros(), turn * facing);
             let box_pose =
                 pose_from(centre - box_pose.rotation * tag_in_box.translation.vector, box_pose.rotation);
-            let scene = Scene {
-                background: 190,
-                planes: vec![ScenePlane::ground()],
-                boxes: vec![SceneBox {
-                    pose: box_pose,
-                    half_extents: half,
-                    shade: 100,
-                    tags: vec![TagPlacement { tag, tag_in_box }],
-                }],
-            }
-            .validated()?;
+            let scene =
+                Scene::tagged_box_on_ground(190, 100, box_pose, half, TagPlacement { tag, tag_in_box })
+                    .validated()?;
             let image = renderer.render(&scene, &camera_world, &mut rng)?;
             Ok(Frame { image, tag_in_camera: relative(&camera_world, &(box_pose * tag_in_box)) })
         })

@@ -92,6 +92,22 @@ pub struct Scene {
 }
 
 impl Scene {
+    /// The ground plane and one box of grey level `shade` carrying one tag, on a `background`
+    /// grey: the scene of the detection tests, the benchmark, the study and the replay tests.
+    pub fn tagged_box_on_ground(
+        background: u8,
+        shade: u8,
+        pose: Pose,
+        half_extents: Vector3<f32>,
+        tag: TagPlacement,
+    ) -> Self {
+        Self {
+            background,
+            planes: vec![ScenePlane::ground()],
+            boxes: vec![SceneBox { pose, half_extents, shade, tags: vec![tag] }],
+        }
+    }
+
     /// Rejects non-finite poses, degenerate boxes or planes, and tags that do not fit the family.
     pub fn validated(self) -> Result<Self, PerceptionError> {
         for plane in &self.planes {

@@ -13,7 +13,7 @@ use physhsi_perception::detect::{DetectorBackend, GrayImage, TagDetection, TagDe
 use physhsi_perception::se3::{Pose, pose_from, position_error, relative, rotation_error};
 use physhsi_perception::tag::TagLayout;
 use physhsi_sensors::render::{RenderOptions, Renderer};
-use physhsi_sensors::scene::{Scene, SceneBox, ScenePlane, TagPlacement};
+use physhsi_sensors::scene::{Scene, SceneBox, TagPlacement};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -34,18 +34,9 @@ fn frame(distance: f32, angle_deg: f32, seed: u64) -> (GrayImage, Pose, TagLayou
         UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f32::consts::PI + angle_deg.to_radians());
     let centre = Vector3::new(distance, 0.0, 1.2);
     let box_pose = pose_from(centre - rot * tag_in_box.translation.vector, rot);
-    let scene = Scene {
-        background: 190,
-        planes: vec![ScenePlane::ground()],
-        boxes: vec![SceneBox {
-            pose: box_pose,
-            half_extents: half,
-            shade: 100,
-            tags: vec![TagPlacement { tag, tag_in_box }],
-        }],
-    }
-    .validated()
-    .unwrap();
+    let scene = Scene::tagged_box_on_ground(190, 100, box_pose, half, TagPlacement { tag, tag_in_box })
+        .validated()
+        .unwrap();
     let renderer = Renderer::new(PinholeCamera::d455(), RenderOptions::default()).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let image = renderer.render(&scene, &camera_world(), &mut rng).unwrap();

@@ -9,7 +9,7 @@ use physhsi_record::{OdometrySample, Recorder, RecordingReader, Time, topics};
 use physhsi_sensors::render::{RenderOptions, Renderer};
 use physhsi_sensors::replay::{EstimateRecord, ReplayArgs, STATE_TOPIC, replay};
 use physhsi_sensors::rig::torso_in_base_neutral;
-use physhsi_sensors::scene::{Scene, SceneBox, ScenePlane, TagPlacement};
+use physhsi_sensors::scene::{Scene, SceneBox, TagPlacement};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -24,16 +24,13 @@ fn scene() -> (Scene, Pose) {
         Vector3::new(3.0, 0.0, 0.2),
         UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f32::consts::PI),
     );
-    let scene = Scene {
-        background: 200,
-        planes: vec![ScenePlane::ground()],
-        boxes: vec![SceneBox {
-            pose: box_pose,
-            half_extents: half,
-            shade: 90,
-            tags: vec![TagPlacement { tag: TagLayout::new(TAG_ID, TAG_SIZE).unwrap(), tag_in_box }],
-        }],
-    };
+    let scene = Scene::tagged_box_on_ground(
+        200,
+        90,
+        box_pose,
+        half,
+        TagPlacement { tag: TagLayout::new(TAG_ID, TAG_SIZE).unwrap(), tag_in_box },
+    );
     (scene, box_pose * tag_in_box)
 }
 

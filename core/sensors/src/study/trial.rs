@@ -5,7 +5,7 @@ use super::StudyConfig;
 use crate::odometry::DriftingOdometry;
 use crate::render::Renderer;
 use crate::rig::{HeadCamera, torso_in_base_neutral};
-use crate::scene::{Scene, SceneBox, ScenePlane, TagPlacement};
+use crate::scene::{Scene, SceneBox, TagPlacement};
 use nalgebra::{UnitQuaternion, Vector3};
 use physhsi_perception::detect::{DetectorBackend, TagDetector};
 use physhsi_perception::estimator::{CoarseToFineEstimator, EstimateState, EstimatorConfig, ObjectMotion};
@@ -71,17 +71,9 @@ pub fn run_trial(config: &StudyConfig, index: usize) -> anyhow::Result<TrialResu
     );
     let tag = TagLayout::new(TAG_ID, config.tag_size_m)?;
     let tag_in_object = SceneBox::front_face_tag(&half);
-    let scene = Scene {
-        background: 200,
-        planes: vec![ScenePlane::ground()],
-        boxes: vec![SceneBox {
-            pose: object,
-            half_extents: half,
-            shade: 90,
-            tags: vec![TagPlacement { tag, tag_in_box: tag_in_object }],
-        }],
-    }
-    .validated()?;
+    let scene =
+        Scene::tagged_box_on_ground(200, 90, object, half, TagPlacement { tag, tag_in_box: tag_in_object })
+            .validated()?;
     let tag_in_world = object * tag_in_object;
 
     // The robot's start, facing the coarse estimate (with a small heading error).
