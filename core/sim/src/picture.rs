@@ -7,8 +7,6 @@ use physhsi_math::Vec3;
 use plotters::prelude::*;
 use std::path::Path;
 
-static FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
-
 /// Maps a world point to the horizontal axis of a view.
 type Projection = fn(&Vec3) -> f32;
 
@@ -54,7 +52,7 @@ fn plot_err(path: &Path, e: impl std::fmt::Display) -> SimError {
 /// left the front view (y, z), right the side view (x, z). Hidden shapes are skipped.
 pub fn draw_collision_model(shapes: &[ShapeInstance], path: &Path, title: &str) -> Result<()> {
     // Registering twice (several pictures in one process) is harmless: the last one wins.
-    plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
+    plotters::style::register_font("sans-serif", FontStyle::Normal, physhsi_assets::PLOT_FONT_TTF)
         .map_err(|_| plot_err(path, "invalid embedded font"))?;
     let root = BitMapBackend::new(path, (1200, 800)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| plot_err(path, e))?;

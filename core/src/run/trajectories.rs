@@ -5,8 +5,6 @@ use physhsi_math::{Vec3, heading};
 use plotters::prelude::*;
 use std::path::Path;
 
-static FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
-
 /// One episode's pelvis path in the object frame and whether it succeeded.
 #[derive(Debug, Clone)]
 pub struct Trajectory {
@@ -35,7 +33,7 @@ pub fn yaw_of(rot: &physhsi_math::Quat) -> f32 {
 
 /// Draws the trajectories (green: success, red: failure) into a PNG.
 pub fn plot(path: &Path, title: &str, trajectories: &[Trajectory]) -> anyhow::Result<()> {
-    plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
+    plotters::style::register_font("sans-serif", FontStyle::Normal, physhsi_assets::PLOT_FONT_TTF)
         .map_err(|_| anyhow::anyhow!("the embedded font could not be registered"))?;
     let extent = trajectories
         .iter()

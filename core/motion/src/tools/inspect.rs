@@ -106,13 +106,11 @@ impl Summary {
     }
 }
 
-const FONT: &[u8] = include_bytes!("../../../../assets/fonts/DejaVuSans.ttf");
-
 /// Writes the inspection PNG: left, the pelvis (and object) path from above; right, the leg and
 /// waist joint angles over time.
 pub fn write_png(clip: &Clip, path: &Path) -> Result<(), String> {
     let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
-    plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
+    plotters::style::register_font("sans-serif", FontStyle::Normal, physhsi_assets::PLOT_FONT_TTF)
         .map_err(|_| "cannot load the embedded font".to_owned())?;
     let tmp = path.with_extension("png.tmp.png");
     {

@@ -6,8 +6,6 @@ use plotters::prelude::*;
 use std::io::Write;
 use std::path::Path;
 
-/// The figure's font, embedded so that plotting needs no system fonts.
-const FONT: &[u8] = include_bytes!("../../../../assets/fonts/DejaVuSans.ttf");
 /// Width of the distance bins of the error curves (metres).
 const BIN_M: f32 = 0.25;
 
@@ -57,7 +55,7 @@ fn binned_medians(results: &[TrialResult], states: &[&str]) -> Vec<(f32, f32)> {
 /// (every sample as a dot, the per-bin median as a line), (b) the histogram of switch
 /// distances. Written through a temporary file renamed to `path`.
 pub fn write_plot(path: &Path, results: &[TrialResult]) -> anyhow::Result<()> {
-    plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
+    plotters::style::register_font("sans-serif", FontStyle::Normal, physhsi_assets::PLOT_FONT_TTF)
         .map_err(|_| anyhow::anyhow!("the embedded DejaVuSans.ttf could not be loaded"))?;
     let tmp = path.with_extension("tmp.png");
     {
