@@ -4,10 +4,12 @@
 
 use physhsi_core::Profile;
 use physhsi_core::config::parse_set;
+use physhsi_core::env::audit::{SCHEMA_NAME, StepAudit};
 use physhsi_core::learn::env::VecEnv;
 use physhsi_core::learn::resume::Checkpoint;
+use physhsi_core::record::{RecordingReader, topics};
 use physhsi_core::run::eval::{EvalPlan, evaluate};
-use physhsi_core::run::train::{TrainPlan, latest_checkpoint, train};
+use physhsi_core::run::train::{RecordPlan, TrainPlan, latest_checkpoint, train};
 use physhsi_core::run::{RunSettings, build_task};
 use physhsi_core::task::{SceneSet, Task};
 use physhsi_task_sit_down::SitDown;
@@ -35,8 +37,13 @@ fn small(extra: &[String]) -> RunSettings {
 fn sit_down_trains_reloads_and_evaluates() {
     let Some(assets) = physhsi_assets::for_test("sit_down_trains_reloads_and_evaluates") else { return };
     let dir = tempfile::tempdir().unwrap();
-    let plan =
-        TrainPlan { out_dir: dir.path().to_path_buf(), iterations: Some(20), resume: None, record: None };
+    let plan = TrainPlan {
+        out_dir: dir.path().to_path_buf(),
+        iterations: Some(20),
+        resume: None,
+        time_limit: None,
+        record: None,
+    };
     train(&SitDown, small(&[]), &assets, &plan).unwrap();
 
     // Every logged number is finite and the style reward is defined.
@@ -73,8 +80,10 @@ fn sit_down_trains_reloads_and_evaluates() {
         seeds: 2,
         scenes: "full".into(),
         out_dir: dir.path().join("eval"),
+        record: Some(RecordPlan { path: dir.path().join("eval/episodes.mcap"), envs: 2, steps: 60 }),
     };
-    let settings = small(&[overrides, vec!["task.episode_length_s=1.0".into()]].concat());
+    let eval_sets = [overrides, vec!["task.episode_length_s=1.0".into()]].concat();
+    let settings = small(&eval_sets);
     let report = evaluate(&SitDown, "sit_down", settings, &assets, &eval_plan).unwrap();
     assert_eq!(report.success_rate_per_seed.len(), 2);
     assert!((0.0..=1.0).contains(&report.success_rate_mean));
@@ -90,4 +99,27 @@ fn sit_down_trains_reloads_and_evaluates() {
     assert!(dir.path().join("eval/eval.md").is_file());
     let png = std::fs::metadata(dir.path().join("eval/trajectories.png"));
     assert!(png.as_ref().is_ok_and(|m| m.len() > 1000), "{png:?}");
+
+    // The eval recording holds a step audit per recorded env and step, and every logged term
+    // is recomputed bit-exactly from the logged snapshot alone.
+    let reader = RecordingReader::open(dir.path().join("eval/episodes.mcap")).unwrap();
+    let audits: Vec<StepAudit> = reader
+        .json_messages::<StepAudit>(topics::AUDIT, Some(SCHEMA_NAME))
+        .unwrap()
+        .map(|m| m.unwrap().message)
+        .collect();
+    // Two envs, one message each per step until the recording (60 steps) or the eval ends;
+    // every env ends an episode within its first 50 steps (1 s episodes).
+    let per_env = audits.iter().filter(|a| a.env == 0).count();
+    assert!((10..=60).contains(&per_env) && audits.len() == 2 * per_env, "{per_env} / {}", audits.len());
+    assert!(audits.iter().any(|a| a.end_reason.is_some()), "1 s episodes end within 50 steps");
+    let mut settings = small(&eval_sets);
+    let built = build_task(&SitDown, &mut settings, &assets).unwrap();
+    for a in &audits {
+        let names: Vec<&str> = a.terms.iter().map(|t| t.name.as_str()).collect();
+        assert!(names.contains(&"sit") && names.contains(&"torque_limits"), "{names:?}");
+        let logged: Vec<f32> = a.terms.iter().map(|t| t.value).collect();
+        assert_eq!(built.env.reward_values(&a.snapshot), logged, "env {} step {}", a.env, a.recording_step);
+        assert!(a.snapshot.object("chair").is_some());
+    }
 }

@@ -8,17 +8,16 @@
 //! measured fraction and the worst drifts.
 //!
 //! **Known failure, hence `#[ignore]`** (run it with `cargo test -p physhsi-tests --test
-//! stable_sitting -- --ignored --nocapture`): measured 48/136 = 35 % seated, median drift 6.6 cm.
-//! What the failing poses show: most rise 3–5 cm in the first steps and creep 2–10 cm forward;
-//! about a fifth slide off the seat's front edge and fall. The release recorded these poses in
-//! PhysX with convex hulls of the meshes; our collision model uses link-frame bounding boxes, and
-//! the pelvis-contour box reaches 0.152 m below the pelvis (the mesh's lowest point) across its
-//! whole footprint while the stored poses put the pelvis only 0.105–0.215 m above the seat top,
-//! so the box starts inside the seat and is pushed out. An experiment with a sphere (r 0.062 m,
-//! the contour's rounded bottom) in place of that box raised the seated share only to 45 %, so
-//! the pelvis shape is one cause among others still open (the too-deep thigh boxes of
-//! `docs/simulation.md`, the gravity sag of a pure PD hold, friction). This test is the acceptance
-//! check for the fix and is un-ignored when it passes.
+//! stable_sitting -- --ignored --nocapture`): measured 90/136 = 66 % seated, median drift
+//! 3.2 cm (35 % before the thighs and pelvis got oriented bounding boxes instead of link-frame
+//! AABBs, `docs/simulation.md`). What the failing poses show: about 30 slide forward off the seat
+//! and fall, most of them with one knee folded (≈ 2.1 rad) under a seat 0.35–0.7 m high; the
+//! rest creep 5–15 cm. The release recorded these poses from a sitting policy that was actively
+//! balancing (the stored joint velocities reach 6.6 rad/s), in PhysX with convex hulls of the
+//! meshes; a pure PD hold of the stored angles is a stricter test than the release ever ran,
+//! and the remaining causes (box versus hull shapes, the gravity sag of a PD hold, friction)
+//! are not separated yet. This test is the acceptance check for the fix and is un-ignored when
+//! it passes.
 
 use physhsi_math::{Vec3, quat_from_xyzw};
 use physhsi_motion::rsi::StablePose;
@@ -66,7 +65,7 @@ fn hold(model: &std::sync::Arc<G1Model>, pose: &StablePose) -> f32 {
 }
 
 #[test]
-#[ignore = "known failure: 35 % seated with box colliders (see the module doc)"]
+#[ignore = "known failure: 66 % seated with box colliders (see the module doc)"]
 fn stable_sitting_poses_stay_seated_under_pd_hold() {
     let Some(assets) = physhsi_assets::for_test("stable_sitting_poses_stay_seated_under_pd_hold") else {
         return;

@@ -116,15 +116,95 @@ impl Activation {
         }
     }
 
+    /// φ applied in place to a slice of f32 pre-activations (the batched forward pass). The
+    /// same function as [`Activation::value`]; ELU's eᶻ − 1 comes from the branch-free
+    /// [`expm1_nonpositive`], which the compiler vectorizes (libm's scalar `expm1f` call was the
+    /// largest single cost of the forward pass). NaN stays NaN.
+    pub fn apply_f32(self, xs: &mut [f32]) {
+        match self {
+            Self::Elu => xs
+                .iter_mut()
+                .for_each(|x| *x = if *x > 0.0 || x.is_nan() { *x } else { expm1_nonpositive(*x) }),
+            Self::Relu => xs.iter_mut().for_each(|x| *x = if *x > 0.0 || x.is_nan() { *x } else { 0.0 }),
+            Self::Tanh => xs.iter_mut().for_each(|x| *x = x.tanh()),
+            Self::Identity => {}
+        }
+    }
+
     /// `true` when φ'' is zero everywhere (the double backward can skip its terms).
     pub fn is_piecewise_linear(self) -> bool {
         matches!(self, Self::Relu | Self::Identity)
     }
 }
 
+/// eᶻ − 1 for z ≤ 0 in f32, branch-free: a degree-8 Taylor polynomial of expm1 for
+/// z > −0.35 (no cancellation near 0), else 2ⁿ·p(r) − 1 with n = round(z/ln 2), r = z − n·ln 2
+/// (two-part ln 2) and p the degree-7 Taylor polynomial of eʳ on |r| ≤ ln2/2. Both truncation
+/// errors are below 1e-8 relative, so the result is within a few ulp of libm's `expm1f`
+/// (tested). Inputs below −87 give −1 (e⁻⁸⁷ is below f32 precision of 1).
+#[inline(always)]
+pub fn expm1_nonpositive(z: f32) -> f32 {
+    const LOG2E: f32 = std::f32::consts::LOG2_E;
+    const LN2_HI: f32 = 0.693_145_75;
+    const LN2_LO: f32 = 1.428_606_8e-6;
+    const ROUND: f32 = 12_582_912.0; // 1.5·2²³: adding it rounds to an integer
+    let z = z.max(-87.0);
+    let small = z
+        * (1.0
+            + z * (0.5
+                + z * (1.0 / 6.0
+                    + z * (1.0 / 24.0
+                        + z * (1.0 / 120.0
+                            + z * (1.0 / 720.0 + z * (1.0 / 5040.0 + z * (1.0 / 40320.0))))))));
+    let t = z * LOG2E + ROUND;
+    let n = t - ROUND;
+    let r = (z - n * LN2_HI) - n * LN2_LO;
+    let p = 1.0
+        + r * (1.0
+            + r * (0.5
+                + r * (1.0 / 6.0
+                    + r * (1.0 / 24.0 + r * (1.0 / 120.0 + r * (1.0 / 720.0 + r * (1.0 / 5040.0)))))));
+    let n_int = t.to_bits().wrapping_sub(ROUND.to_bits()) as i32;
+    let scale = f32::from_bits(((n_int + 127) << 23) as u32);
+    let large = p * scale - 1.0;
+    if z > -0.35 { small } else { large }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The polynomial eᶻ − 1 is within 4 ulp-level relative error (5e-7) of the f64 value on a
+    /// dense grid of [−100, 0], exact at 0, −1 far out; `apply_f32` equals `value` up to that
+    /// error for every activation and keeps NaN.
+    #[test]
+    fn fast_expm1_matches_f64_and_apply_matches_value() {
+        let mut worst = 0.0f64;
+        for i in 0..=200_000 {
+            let z = -100.0 * i as f32 / 200_000.0;
+            let want = (z as f64).exp_m1();
+            let got = expm1_nonpositive(z) as f64;
+            let rel = (got - want).abs() / want.abs().max(1e-30);
+            worst = worst.max(if want == 0.0 { got.abs() } else { rel });
+        }
+        assert!(worst < 5e-7, "worst relative error {worst:e}");
+        assert_eq!(expm1_nonpositive(0.0), 0.0);
+        assert_eq!(expm1_nonpositive(-1e4), -1.0);
+        let tiny = -1e-20f32;
+        assert_eq!(expm1_nonpositive(tiny), tiny);
+        for act in [Activation::Elu, Activation::Relu, Activation::Tanh, Activation::Identity] {
+            let zs: Vec<f32> = (-40..40).map(|i| i as f32 * 0.173).collect();
+            let mut out = zs.clone();
+            act.apply_f32(&mut out);
+            for (z, a) in zs.iter().zip(&out) {
+                let want = act.value(*z);
+                assert!((a - want).abs() <= 5e-7 * want.abs().max(1.0), "{act:?}({z}) = {a} vs {want}");
+            }
+            let mut nan = [f32::NAN];
+            act.apply_f32(&mut nan);
+            assert!(nan[0].is_nan(), "{act:?} must keep NaN");
+        }
+    }
 
     /// Central differences of φ and φ' in f64 against the analytic φ' and φ''.
     #[test]

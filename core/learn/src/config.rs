@@ -181,7 +181,8 @@ pub struct AmpConfig {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Composition {
-    /// Paper: `r = w_G r_G + w_R r_R + w_S r_S`, `r_G = Σ_task wᵢ rᵢ`, `r_R = Σ_reg wᵢ rᵢ`.
+    /// Paper: `r = w_G r_G + w_R r_R + w_S r_S`, `r_G = Σ_task wᵢ·dt·rᵢ`, `r_R = Σ_reg wᵢ·dt·rᵢ`
+    /// (without the `dt` when [`RewardConfig::dt_scaled_weights`] is off).
     Paper,
     /// Release: `r = c·r_S + (1 − c)·Σᵢ wᵢ·dt·rᵢ` with `c` the style weight.
     Release,
@@ -253,6 +254,15 @@ pub struct RewardConfig {
     pub task_weight: f32,
     /// w_R (0.7), paper composition only.
     pub regularization_weight: f32,
+    /// Paper composition only: multiply every term weight by the policy step dt (0.02 s), as
+    /// the legged_gym-style framework the paper's weight tables come from does (the release does
+    /// it too, spec §4). Default `true`, the intent: the printed weights are per-second scales.
+    /// `false` is the literal reading (weights applied per step as printed); with it the
+    /// torque-limit term alone (−0.1 per N·m beyond the soft limit) outweighs the style reward
+    /// by two orders of magnitude early in training, every step alive costs reward and the
+    /// policy learns to end its episodes (measured on sit_down: episode length 34 → 6.9 steps in
+    /// 30 iterations). The release composition always scales by dt.
+    pub dt_scaled_weights: bool,
     /// Style weight w_S (paper) or `c` (release) over iterations.
     pub style: StyleSchedule,
     /// Per-term weights by term name; every term the env declares needs one.
@@ -316,6 +326,7 @@ impl LearnConfig {
                 composition: if paper { Composition::Paper } else { Composition::Release },
                 task_weight: 0.7,
                 regularization_weight: 0.7,
+                dt_scaled_weights: true,
                 style: if paper {
                     StyleSchedule::Ramp { start: 0.1, end: 0.3, from: 0, to: 10_000 }
                 } else {
@@ -390,6 +401,13 @@ impl LearnConfig {
             && to <= from
         {
             return Err(LearnError::config("reward.style.to", to, "expected `to` > `from`"));
+        }
+        if self.reward.composition == Composition::Release && !self.reward.dt_scaled_weights {
+            return Err(LearnError::config(
+                "reward.dt_scaled_weights",
+                false,
+                "the release composition always scales weights by dt; use composition = \"paper\" for literal weights",
+            ));
         }
         if self.amp.grad_penalty < 0.0 {
             return Err(LearnError::config("amp.grad_penalty", self.amp.grad_penalty, "expected ≥ 0"));
@@ -466,6 +484,9 @@ mod tests {
         assert!(e.contains("ppo.learning_rate"), "{e}");
         let e = LearnConfig::from_toml_str("profile = \"fast\"\n", "my.toml").unwrap_err().to_string();
         assert!(e.contains("profile"), "{e}");
+        let literal = "profile = \"official\"\n[reward]\ndt_scaled_weights = false\n";
+        let e = LearnConfig::from_toml_str(literal, "my.toml").unwrap_err().to_string();
+        assert!(e.contains("reward.dt_scaled_weights"), "{e}");
     }
 
     #[test]

@@ -182,7 +182,7 @@ impl Mlp {
             if i + 1 < self.layers.len() {
                 let act = self.spec.activation;
                 let mut a = z.clone();
-                pointwise(&mut a.data, |v| act.value(v));
+                pointwise_slices(&mut a.data, |chunk| act.apply_f32(chunk));
                 post.push(a);
             }
             pre.push(z);
@@ -252,12 +252,12 @@ impl Mlp {
     }
 }
 
-/// `v ← f(v)` for every element, in fixed-size parallel chunks.
-pub(crate) fn pointwise(v: &mut [f32], f: impl Fn(f32) -> f32 + Sync) {
+/// `f` over fixed-size chunks of `v`, in parallel when `v` spans more than one chunk.
+pub(crate) fn pointwise_slices(v: &mut [f32], f: impl Fn(&mut [f32]) + Sync) {
     if v.len() <= POINTWISE_CHUNK {
-        v.iter_mut().for_each(|x| *x = f(*x));
+        f(v);
     } else {
-        v.par_chunks_mut(POINTWISE_CHUNK).for_each(|c| c.iter_mut().for_each(|x| *x = f(*x)));
+        v.par_chunks_mut(POINTWISE_CHUNK).for_each(&f);
     }
 }
 

@@ -3,7 +3,8 @@
 //!
 //! Channels: the *env* channel `r_E` and the *style* channel `r_S`; the total reward is
 //! `r = α_E·r_E + α_S·r_S`.
-//! * Paper: `r_E = w_G Σ_task wᵢrᵢ + w_R Σ_reg wᵢrᵢ`, `α_E = 1`, `α_S = w_S`.
+//! * Paper: `r_E = w_G Σ_task wᵢ·dt·rᵢ + w_R Σ_reg wᵢ·dt·rᵢ`, `α_E = 1`, `α_S = w_S` (the `dt`
+//!   only with `dt_scaled_weights`, the default; see [`RewardConfig::dt_scaled_weights`]).
 //! * Release: `r_E = Σᵢ wᵢ·dt·rᵢ`, `α_E = 1 − c`, `α_S = c`.
 //!
 //! A single critic learns the total; the dual critic learns the two channels separately and the
@@ -46,10 +47,11 @@ impl RewardComposer {
             })?;
             factors.push(match cfg.composition {
                 Composition::Paper => {
-                    w * match t.group {
+                    let group = match t.group {
                         RewardGroup::Task => cfg.task_weight,
                         RewardGroup::Regularization => cfg.regularization_weight,
-                    }
+                    };
+                    w * group * if cfg.dt_scaled_weights { spec.dt } else { 1.0 }
                 }
                 Composition::Release => w * spec.dt,
             });
@@ -97,15 +99,18 @@ mod tests {
         }
     }
 
-    /// r = 0.7·(2·1.5) + 0.7·(−0.1·4) + 0.3·0.8 (paper) and 0.3·0.8 + 0.7·(2·.02·1.5 − .1·.02·4).
+    /// r = 0.7·.02·(2·1.5) + 0.7·.02·(−0.1·4) + 0.3·0.8 (paper), the same without the .02
+    /// (paper, literal weights) and 0.3·0.8 + 0.7·(2·.02·1.5 − .1·.02·4) (release).
     #[test]
     fn both_compositions_match_hand_computed_totals() {
         let terms = [1.5f32, 4.0];
-        for (profile, want) in [
-            (Profile::Paper, 0.7 * 3.0 + 0.7 * -0.4 + 0.3 * 0.8),
-            (Profile::Official, 0.3 * 0.8 + 0.7 * (0.06 - 0.008)),
+        for (profile, dt_scaled, want) in [
+            (Profile::Paper, true, 0.7 * 0.02 * 3.0 + 0.7 * 0.02 * -0.4 + 0.3 * 0.8),
+            (Profile::Paper, false, 0.7 * 3.0 + 0.7 * -0.4 + 0.3 * 0.8),
+            (Profile::Official, true, 0.3 * 0.8 + 0.7 * (0.06 - 0.008)),
         ] {
             let mut cfg = LearnConfig::for_profile(profile).reward;
+            cfg.dt_scaled_weights = dt_scaled;
             cfg.weights = [("reach".to_string(), 2.0), ("torque".to_string(), -0.1)].into();
             let c = RewardComposer::new(&cfg, &spec()).unwrap();
             let (ae, as_) = c.channel_coefs(0.3);

@@ -168,6 +168,16 @@ impl<E: VecEnv> Runner<E> {
     /// Trains `iterations` more iterations; logs each and checkpoints every `save_every`
     /// (and at the end) when an output directory is set. Returns the logs.
     pub fn train(&mut self, iterations: usize) -> Result<Vec<IterationLog>, LearnError> {
+        self.train_until(iterations, None)
+    }
+
+    /// As [`Runner::train`], but stops after the first iteration that ends past `deadline`
+    /// (a wall-clock budget), checkpointing where it stopped.
+    pub fn train_until(
+        &mut self,
+        iterations: usize,
+        deadline: Option<std::time::Instant>,
+    ) -> Result<Vec<IterationLog>, LearnError> {
         let first = self.state.iteration;
         let mut logger = match &self.out_dir {
             Some(d) => Some(IterationLogger::open(d, first, first + iterations)?),
@@ -191,11 +201,16 @@ impl<E: VecEnv> Runner<E> {
             }
             logs.push(log);
             let it = self.state.iteration;
+            let out_of_time = deadline.is_some_and(|d| std::time::Instant::now() >= d);
             if let Some(dir) = self.out_dir.clone() {
                 let every = self.cfg.save_every;
-                if (every > 0 && it.is_multiple_of(every)) || it == first + iterations {
+                if (every > 0 && it.is_multiple_of(every)) || it == first + iterations || out_of_time {
                     self.save_checkpoint(&dir.join(format!("model_{it}.ckpt")))?;
                 }
+            }
+            if out_of_time {
+                tracing::info!(iteration = it, "time limit reached; stopping");
+                break;
             }
         }
         if let Some(l) = &logger {

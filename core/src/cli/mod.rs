@@ -38,9 +38,21 @@ pub enum Command {
     /// replay, check.
     #[command(subcommand)]
     Data(crate::data::DataCli),
+    /// Draw a training run's learning curves (`<run-dir>/train.jsonl`) into a PNG.
+    Curves(CurvesArgs),
     /// Perception: the localization study and the offline replay of robot logs.
     #[command(subcommand)]
     Perception(physhsi_sensors::cli::PerceptionCommand),
+}
+
+/// Arguments of `physhsi curves`.
+#[derive(Debug, clap::Args)]
+pub struct CurvesArgs {
+    /// A training output folder (holds `train.jsonl`).
+    pub run_dir: std::path::PathBuf,
+    /// Output PNG (default `<run-dir>/learning_curves.png`).
+    #[arg(long)]
+    pub out: Option<std::path::PathBuf>,
 }
 
 /// Parses the process arguments, runs the command and returns the exit status.
@@ -79,6 +91,12 @@ fn execute(command: Command) -> anyhow::Result<()> {
         Command::Bench(b) => bench::run(b),
         Command::Data(d) => d.run(),
         Command::Perception(p) => p.run(),
+        Command::Curves(c) => {
+            let out = c.out.unwrap_or_else(|| c.run_dir.join("learning_curves.png"));
+            crate::run::curves::plot_run(&c.run_dir, &out)?;
+            println!("{}", out.display());
+            Ok(())
+        }
     }
 }
 

@@ -69,6 +69,10 @@ pub struct RunArgs {
     /// Resume training from the newest checkpoint in the output folder.
     #[arg(long)]
     pub resume: bool,
+    /// Training: stop after the first iteration that ends past this many minutes of wall clock,
+    /// with a checkpoint (each `--resume` starts a fresh budget).
+    #[arg(long, value_name = "MINUTES", value_parser = parse_minutes)]
+    pub time_limit: Option<std::time::Duration>,
     /// Checkpoint to evaluate or deploy.
     #[arg(long)]
     pub checkpoint: Option<PathBuf>,
@@ -82,15 +86,17 @@ pub struct RunArgs {
     #[arg(long, value_enum, default_value_t = SceneSet::Full)]
     pub scenes: SceneSet,
     /// Record the first environments to this MCAP file (Foxglove: frame transforms and scene
-    /// primitives at 50 Hz).
+    /// primitives at 50 Hz, plus the per-step reward audit on `/audit/step`). Eval always
+    /// records, by default to `<eval folder>/episodes.mcap`.
     #[arg(long)]
     pub record: Option<PathBuf>,
-    /// Number of environments recorded.
-    #[arg(long, default_value_t = 1)]
-    pub record_envs: usize,
-    /// Control steps recorded from the start (50 per second).
-    #[arg(long, default_value_t = 500)]
-    pub record_steps: u64,
+    /// Number of environments recorded (default: 1 in training, 4 in evaluation).
+    #[arg(long)]
+    pub record_envs: Option<usize>,
+    /// Control steps recorded from the start, 50 per second (default: 500 in training, 750 =
+    /// one full 15 s episode in evaluation).
+    #[arg(long)]
+    pub record_steps: Option<u64>,
 }
 
 fn settings(
@@ -142,10 +148,16 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
             };
             let record = args.record.clone().map(|path| RecordPlan {
                 path,
-                envs: args.record_envs,
-                steps: args.record_steps,
+                envs: args.record_envs.unwrap_or(1),
+                steps: args.record_steps.unwrap_or(500),
             });
-            let plan = TrainPlan { out_dir, iterations: args.iterations, resume, record };
+            let plan = TrainPlan {
+                out_dir,
+                iterations: args.iterations,
+                resume,
+                time_limit: args.time_limit,
+                record,
+            };
             train(&*task, settings, &assets, &plan)
         }
         Mode::Eval => {
@@ -158,12 +170,19 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
                     )
                 })?,
             };
+            let eval_dir = out_dir.join(format!("eval_{}", args.scenes.as_str()));
+            let record = RecordPlan {
+                path: args.record.clone().unwrap_or_else(|| eval_dir.join("episodes.mcap")),
+                envs: args.record_envs.unwrap_or(4),
+                steps: args.record_steps.unwrap_or(750),
+            };
             let plan = EvalPlan {
                 checkpoint,
                 episodes: args.episodes,
                 seeds: args.seeds,
                 scenes: args.scenes.as_str().to_string(),
-                out_dir: out_dir.join(format!("eval_{}", args.scenes.as_str())),
+                out_dir: eval_dir,
+                record: Some(record),
             };
             let report = evaluate(&*task, &args.source.task, settings, &assets, &plan)?;
             println!("{}", serde_json::to_string_pretty(&report)?);
@@ -172,5 +191,13 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         Mode::Deploy => anyhow::bail!(
             "--mode deploy is not available yet: the deployment runtime has not been built (no issue covers it yet)"
         ),
+    }
+}
+
+/// `--time-limit`: a positive, finite number of minutes.
+fn parse_minutes(text: &str) -> Result<std::time::Duration, String> {
+    match text.parse::<f64>() {
+        Ok(m) if m.is_finite() && m > 0.0 => Ok(std::time::Duration::from_secs_f64(m * 60.0)),
+        _ => Err(format!("`{text}`: expected a positive number of minutes, e.g. 120")),
     }
 }

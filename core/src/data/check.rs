@@ -6,8 +6,13 @@
 //! target are left out), and the PD targets are held at the reference joints for `--hold` s.
 //! Reported per skill: pelvis drift (3-D, max over the hold), final pelvis height error, the
 //! fraction of holds that fell (pelvis below 0.3 m or a blow-up) and, for chair and bed clips,
-//! the fraction of the last-quarter phases whose pelvis rests on the object (pelvis contact and
-//! drift below 5 cm).
+//! over the holds whose reference state has the pelvis on the object (within 0.3 m horizontally,
+//! 0–0.3 m above it):
+//! - *rests on object*: the hold neither fell nor drifted 5 cm, and at its end the object carries
+//!   at least half the robot's weight (the contact normal forces on every body except the feet;
+//!   a seated robot bears on its pelvis and thighs, a lying one on its trunk);
+//! - *pelvis on object*: the same, with the stricter test that the pelvis itself touches the
+//!   object (> 1 N), which fails when the robot sits on its thighs.
 
 use clap::Args;
 use physhsi_assets::Assets;
@@ -43,6 +48,7 @@ struct HoldResult {
     height_error: f32,
     fell: bool,
     rests_on_object: Option<bool>,
+    pelvis_on_object: Option<bool>,
 }
 
 /// Per-skill summary.
@@ -60,8 +66,22 @@ pub struct SkillSummary {
     pub height_error_mean_m: f32,
     /// Fraction of holds that fell or blew up.
     pub fell_fraction: f32,
-    /// For chair/bed skills: fraction of late-phase holds resting on the object.
+    /// For chair/bed skills: fraction of the seated/lying holds resting on the object (it carries
+    /// ≥ 50 % of the weight, no fall, drift < 5 cm).
     pub rests_on_object_fraction: Option<f32>,
+    /// The same with the pelvis itself touching the object.
+    pub pelvis_on_object_fraction: Option<f32>,
+}
+
+/// Share of the robot's weight carried by the object: the contact normal forces on every body
+/// but the feet, over m·g.
+fn object_load_share(world: &World) -> f32 {
+    let load: f32 = Body::ALL
+        .iter()
+        .filter(|b| !matches!(b, Body::LeftFoot | Body::RightFoot))
+        .map(|&b| world.contact_force(b))
+        .sum();
+    load / (world.model().total_mass() * 9.81)
 }
 
 fn object_box(kind: ObjectKind, pos: Vec3, rot: &Quat) -> Option<(Vec3, Vec3, Quat)> {
@@ -122,12 +142,14 @@ fn hold(model: &Arc<G1Model>, state: &MotionState, hold_s: f32) -> anyhow::Resul
         pelvis_contact = world.contact_force(Body::Pelvis) > 1.0;
     }
     let end = world.robot().root_pos;
+    let seated = object.is_some() && seated_in_reference(state);
+    let held = !fell && drift < 0.05;
     Ok(HoldResult {
         drift: if fell { f32::INFINITY } else { drift },
         height_error: end.z - state.root_pos.z,
         fell,
-        rests_on_object: (object.is_some() && seated_in_reference(state))
-            .then_some(pelvis_contact && !fell && drift < 0.05),
+        rests_on_object: seated.then(|| held && object_load_share(&world) >= 0.5),
+        pelvis_on_object: seated.then_some(held && pelvis_contact),
     })
 }
 
@@ -143,7 +165,9 @@ fn summarize(skill: &str, results: &[HoldResult]) -> SkillSummary {
     let mut drifts: Vec<f32> = results.iter().map(|r| r.drift).collect();
     drifts.sort_by(f32::total_cmp);
     let finite: Vec<&HoldResult> = results.iter().filter(|r| !r.fell).collect();
-    let rests: Vec<bool> = results.iter().filter_map(|r| r.rests_on_object).collect();
+    let fraction = |flags: Vec<bool>| {
+        (!flags.is_empty()).then(|| flags.iter().filter(|&&b| b).count() as f32 / flags.len() as f32)
+    };
     SkillSummary {
         skill: skill.to_string(),
         holds: results.len(),
@@ -152,8 +176,8 @@ fn summarize(skill: &str, results: &[HoldResult]) -> SkillSummary {
         height_error_mean_m: finite.iter().map(|r| r.height_error.abs()).sum::<f32>()
             / finite.len().max(1) as f32,
         fell_fraction: results.iter().filter(|r| r.fell).count() as f32 / results.len().max(1) as f32,
-        rests_on_object_fraction: (!rests.is_empty())
-            .then(|| rests.iter().filter(|&&b| b).count() as f32 / rests.len() as f32),
+        rests_on_object_fraction: fraction(results.iter().filter_map(|r| r.rests_on_object).collect()),
+        pelvis_on_object_fraction: fraction(results.iter().filter_map(|r| r.pelvis_on_object).collect()),
     }
 }
 
@@ -189,21 +213,61 @@ pub fn run(args: &CheckArgs) -> anyhow::Result<()> {
         return Ok(());
     }
     println!(
-        "| skill | holds | drift median (m) | drift max (m) | height error (m) | fell | rests on object |"
+        "| skill | holds | drift median (m) | drift max (m) | height error (m) | fell | rests on object | pelvis on object |"
     );
-    println!("|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|");
+    let percent = |f: Option<f32>| f.map_or("–".to_string(), |f| format!("{:.0} %", 100.0 * f));
     for r in rows {
-        let rest = r.rests_on_object_fraction.map_or("–".to_string(), |f| format!("{:.0} %", 100.0 * f));
         println!(
-            "| {} | {} | {:.3} | {:.3} | {:.3} | {:.0} % | {} |",
+            "| {} | {} | {:.3} | {:.3} | {:.3} | {:.0} % | {} | {} |",
             r.skill,
             r.holds,
             r.drift_median_m,
             r.drift_max_m,
             r.height_error_mean_m,
             100.0 * r.fell_fraction,
-            rest
+            percent(r.rests_on_object_fraction),
+            percent(r.pelvis_on_object_fraction)
         );
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A short check of the sit-down skills: the chair skill gets both resting fractions and
+    /// some of its seated holds rest on the chair, the loco skill gets none; the loco holds
+    /// (standing on the floor) do not fall.
+    #[test]
+    fn sitdown_check_reports_resting_for_the_chair_skill_only() {
+        let Some(assets) = physhsi_assets::for_test("sitdown_check_reports_resting_for_the_chair_skill_only")
+        else {
+            return;
+        };
+        let args =
+            CheckArgs { skill_config: assets.skill_config("sitdown"), phases: 4, hold: 0.2, json: true };
+        let rows = check(&args).unwrap();
+        let sit = rows.iter().find(|r| r.skill == "sitDown").expect("sitDown skill");
+        let loco = rows.iter().find(|r| r.skill == "loco").expect("loco skill");
+        for f in [sit.rests_on_object_fraction, sit.pelvis_on_object_fraction] {
+            assert!(f.is_some_and(|f| (0.0..=1.0).contains(&f)), "{sit:?}");
+        }
+        // A chair synthesized at the wrong place or height would carry none of them.
+        assert!(sit.rests_on_object_fraction.is_some_and(|f| f > 0.0), "{sit:?}");
+        assert_eq!((loco.rests_on_object_fraction, loco.pelvis_on_object_fraction), (None, None));
+        assert_eq!(loco.fell_fraction, 0.0, "{loco:?}");
+        assert!(loco.drift_max_m.is_finite() && loco.drift_max_m < 0.5, "{loco:?}");
+        assert_eq!(sit.holds % 4, 0);
+    }
+
+    /// Bad arguments are refused with the flag named.
+    #[test]
+    fn bad_arguments_name_the_flag() {
+        let args = CheckArgs { skill_config: PathBuf::from("x.yaml"), phases: 0, hold: 0.5, json: false };
+        assert!(check(&args).unwrap_err().to_string().contains("--phases"));
+        let args = CheckArgs { phases: 3, hold: f32::NAN, ..args };
+        assert!(check(&args).unwrap_err().to_string().contains("--hold"));
+    }
 }

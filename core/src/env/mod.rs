@@ -7,6 +7,7 @@
 //! `blow_up`, give no reward and no discriminator frame, are counted, and the env is reset.
 
 mod amp;
+pub mod audit;
 mod capture;
 mod config;
 mod expert;
@@ -61,6 +62,7 @@ pub struct TaskVecEnv {
 /// An MCAP recording of the first envs, one message set per control step (50 Hz).
 struct Recording {
     recorder: physhsi_record::Recorder,
+    audit_schema: physhsi_record::JsonSchema,
     envs: usize,
     steps_left: u64,
     step: u64,
@@ -120,9 +122,18 @@ impl TaskVecEnv {
         })
     }
 
-    /// Records the first `envs` environments for the next `steps` control steps into `recorder`.
-    pub fn start_recording(&mut self, recorder: physhsi_record::Recorder, envs: usize, steps: u64) {
-        self.recording = Some(Recording { recorder, envs, steps_left: steps, step: 0 });
+    /// Records the first `envs` environments for the next `steps` control steps into `recorder`:
+    /// their scene (frame transforms, collision shapes, objects) and the step audit
+    /// ([`audit::StepAudit`]).
+    pub fn start_recording(
+        &mut self,
+        recorder: physhsi_record::Recorder,
+        envs: usize,
+        steps: u64,
+    ) -> anyhow::Result<()> {
+        let audit_schema = audit::schema()?;
+        self.recording = Some(Recording { recorder, audit_schema, envs, steps_left: steps, step: 0 });
+        Ok(())
     }
 
     /// Finishes the recording (if any) and returns where it was written.
@@ -133,7 +144,12 @@ impl TaskVecEnv {
         }
     }
 
-    fn record_step(&mut self) -> Result<(), EnvError> {
+    /// Writes the recorded envs' scene and their step audits (`audits`: env index, the snapshot
+    /// the rewards were computed on, the unweighted terms, the end reason).
+    fn record_step(
+        &mut self,
+        audits: Vec<(usize, crate::task::Snapshot, Vec<f32>, Option<&str>)>,
+    ) -> Result<(), EnvError> {
         let Some(r) = self.recording.as_mut() else { return Ok(()) };
         if r.steps_left == 0 {
             return Ok(());
@@ -141,6 +157,30 @@ impl TaskVecEnv {
         let time = physhsi_record::StepClock::POLICY_50HZ.at(r.step);
         for (i, slot) in self.slots.iter().take(r.envs).enumerate() {
             crate::scene_record::log_world(&mut r.recorder, time, i, &slot.world).map_err(env_error)?;
+        }
+        for (env, snapshot, values, reason) in audits {
+            let terms = self
+                .shared
+                .rewards
+                .iter()
+                .zip(values)
+                .map(|(w, value)| audit::AuditTerm {
+                    name: w.term.name().to_string(),
+                    group: audit::group_name(w.term.group()).to_string(),
+                    value,
+                    weight: w.weight,
+                })
+                .collect();
+            let message = audit::StepAudit {
+                env,
+                recording_step: r.step,
+                snapshot,
+                terms,
+                end_reason: reason.map(str::to_string),
+            };
+            r.recorder
+                .log_json(physhsi_record::topics::AUDIT, time, &r.audit_schema, &message)
+                .map_err(env_error)?;
         }
         r.step += 1;
         r.steps_left -= 1;
@@ -276,6 +316,7 @@ impl VecEnv for TaskVecEnv {
             )));
         }
         let shared = &self.shared;
+        let audited = self.recording.as_ref().filter(|r| r.steps_left > 0).map_or(0, |r| r.envs);
         let outs: Vec<SlotOutput> = self
             .pool
             .install(|| {
@@ -285,13 +326,19 @@ impl VecEnv for TaskVecEnv {
                     .map(|(i, slot)| {
                         let mut a = [0.0; NUM_JOINTS];
                         a.copy_from_slice(actions.row(i));
-                        slot.step(&a, shared)
+                        slot.step(&a, shared, i < audited)
                     })
                     .collect::<anyhow::Result<Vec<_>>>()
             })
             .map_err(env_error)?;
+        let mut outs = outs;
+        let audits = outs
+            .iter_mut()
+            .enumerate()
+            .filter_map(|(i, o)| o.audit.take().map(|s| (i, s, o.rewards.clone(), o.reason)))
+            .collect();
         let out = self.assemble(outs);
-        self.record_step()?;
+        self.record_step(audits)?;
         Ok(out)
     }
 
@@ -357,6 +404,12 @@ impl TaskVecEnv {
             amp,
             info,
         }
+    }
+
+    /// Every reward term's unweighted value for `s`, in column order: what the env computes
+    /// each step and what the audit log records, so a logged snapshot can be re-scored.
+    pub fn reward_values(&self, s: &crate::task::Snapshot) -> Vec<f32> {
+        self.shared.rewards.iter().map(|w| w.term.compute(s)).collect()
     }
 
     /// Term weights by name, as the learner's config expects them.

@@ -59,6 +59,8 @@ pub struct SlotOutput {
     pub nonfinite_rewards: u32,
     /// Episode length in steps, for ended envs.
     pub episode_steps: u32,
+    /// The snapshot the rewards were computed on, for audited envs (not for blow-ups).
+    pub audit: Option<Snapshot>,
 }
 
 /// One environment.
@@ -172,8 +174,9 @@ impl Slot {
         out
     }
 
-    /// One control step with `action`; resets the env when the episode ends.
-    pub fn step(&mut self, action: &JointVec, shared: &Shared) -> anyhow::Result<SlotOutput> {
+    /// One control step with `action`; resets the env when the episode ends. With `audit`, the
+    /// output keeps the snapshot the rewards were computed on.
+    pub fn step(&mut self, action: &JointVec, shared: &Shared, audit: bool) -> anyhow::Result<SlotOutput> {
         let n_terms = shared.rewards.len();
         let mut out = SlotOutput {
             rewards: vec![0.0; n_terms],
@@ -215,6 +218,9 @@ impl Slot {
             window.extend_flat(&mut out.amp);
         }
         self.task.info(&s, &mut out.info[..shared.task_info_dim]);
+        if audit {
+            out.audit = Some(s.clone());
+        }
         let termination = self.task.termination(&s);
         let timeout = self.step >= shared.max_steps;
         let (frame, task_obs) = self.actor_frame(&s, shared);

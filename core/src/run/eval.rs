@@ -10,6 +10,9 @@
 //!   measure between two disjoint reference samples is reported beside it as the floor;
 //! - `foot_sliding_m_per_s`: mean horizontal speed of a foot while it bears more than 50 N;
 //! - `joint_jerk_rad_per_s3`: RMS third time-derivative of the joint angles.
+//!
+//! The first envs of the first seed are recorded to MCAP (Foxglove scene and the per-step reward
+//! audit, [`crate::env::audit`]).
 
 use super::trajectories::{Trajectory, to_object_frame, yaw_of};
 use super::{RunSettings, build_task};
@@ -39,6 +42,8 @@ pub struct EvalPlan {
     pub scenes: String,
     /// Output folder for the reports, the trajectory picture and the recording.
     pub out_dir: PathBuf,
+    /// Record the first envs of the first seed (scene and per-step reward audit).
+    pub record: Option<super::train::RecordPlan>,
 }
 
 /// Naturalness measures (see the module doc).
@@ -164,6 +169,9 @@ pub fn evaluate(
             "checkpoint {} was trained on a different observation/action layout than {task_name} builds now",
             plan.checkpoint.display()
         );
+        if let (0, Some(r)) = (seed, &plan.record) {
+            r.start(&mut built.env, &settings)?;
+        }
         let seed_value = settings.learn.seed.wrapping_add(1000 + seed as u64);
         let mut obs = built.env.reset(seed_value)?;
         let n = built.env.num_envs();
@@ -248,6 +256,9 @@ pub fn evaluate(
                 }
             }
             obs = out.obs;
+        }
+        if let Some(done) = built.env.finish_recording()? {
+            tracing::info!(path = %done.path.display(), messages = done.message_count, "recording written");
         }
         episodes_total += done_eps;
         blowups += built.env.blowups();

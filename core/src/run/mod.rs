@@ -1,6 +1,7 @@
 //! Running a task: building its environment from the effective settings, training, evaluation.
 
 mod build;
+pub mod curves;
 pub mod eval;
 mod settings;
 pub mod train;

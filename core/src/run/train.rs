@@ -15,6 +15,8 @@ pub struct TrainPlan {
     pub iterations: Option<usize>,
     /// Resume from this checkpoint.
     pub resume: Option<PathBuf>,
+    /// Stop (with a checkpoint) after the first iteration that ends past this wall-clock budget.
+    pub time_limit: Option<std::time::Duration>,
     /// Record the first envs to MCAP.
     pub record: Option<RecordPlan>,
 }
@@ -28,6 +30,23 @@ pub struct RecordPlan {
     pub envs: usize,
     /// Control steps recorded from the start.
     pub steps: u64,
+}
+
+impl RecordPlan {
+    /// Opens the MCAP file, writes the run's provenance (command, seed, effective config) and
+    /// starts recording `env`'s first envs.
+    pub fn start(&self, env: &mut crate::env::TaskVecEnv, settings: &RunSettings) -> anyhow::Result<()> {
+        let mut recorder = physhsi_record::Recorder::create(&self.path)?;
+        recorder.provenance(&physhsi_record::Provenance {
+            tool: "physhsi".into(),
+            version: env!("CARGO_PKG_VERSION").into(),
+            command: std::env::args().collect::<Vec<_>>().join(" "),
+            seed: Some(settings.learn.seed),
+            config: settings.to_toml(),
+            extra: Default::default(),
+        })?;
+        env.start_recording(recorder, self.envs, self.steps)
+    }
 }
 
 /// The newest `model_<iteration>.ckpt` in `dir`, if any.
@@ -55,16 +74,7 @@ pub fn train(
         .map_err(|e| anyhow::anyhow!("cannot create output folder {}: {e}", plan.out_dir.display()))?;
     let mut built = build_task(task, &mut settings, assets)?;
     if let Some(r) = &plan.record {
-        let mut recorder = physhsi_record::Recorder::create(&r.path)?;
-        recorder.provenance(&physhsi_record::Provenance {
-            tool: "physhsi".into(),
-            version: env!("CARGO_PKG_VERSION").into(),
-            command: std::env::args().collect::<Vec<_>>().join(" "),
-            seed: Some(settings.learn.seed),
-            config: settings.to_toml(),
-            extra: Default::default(),
-        })?;
-        built.env.start_recording(recorder, r.envs, r.steps);
+        r.start(&mut built.env, &settings)?;
     }
     crate::io::write_atomic(&plan.out_dir.join("config.toml"), settings.to_toml().as_bytes())?;
     let iterations = plan.iterations.unwrap_or(settings.learn.iterations);
@@ -84,10 +94,16 @@ pub fn train(
         out = %plan.out_dir.display(),
         "training"
     );
-    runner.train(remaining)?;
+    let deadline = plan.time_limit.map(|t| std::time::Instant::now() + t);
+    runner.train_until(remaining, deadline)?;
     if let Some(done) = runner.env_mut().finish_recording()? {
         tracing::info!(path = %done.path.display(), messages = done.message_count, "recording written");
     }
     tracing::info!(blowups = runner.env().blowups(), "training finished");
+    let png = plan.out_dir.join("learning_curves.png");
+    match super::curves::plot_run(&plan.out_dir, &png) {
+        Ok(()) => tracing::info!(path = %png.display(), "learning curves written"),
+        Err(e) => tracing::warn!(error = %format!("{e:#}"), "learning curves not written"),
+    }
     Ok(())
 }

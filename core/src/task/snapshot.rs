@@ -6,6 +6,8 @@
 //! and are the same code in simulation and on the robot.
 
 use physhsi_math::{Quat, Vec3, projected_gravity, to_local};
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
 
 /// Number of actuated joints of the 29-DoF G1.
 pub const NUM_JOINTS: usize = 29;
@@ -14,15 +16,23 @@ pub const NUM_JOINTS: usize = 29;
 pub type JointVec = [f32; NUM_JOINTS];
 
 /// Pelvis (base) pose and velocity, world frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct BaseState {
     /// Pelvis position (m).
+    #[serde(with = "vec3")]
+    #[schemars(with = "[f32; 3]")]
     pub pos: Vec3,
     /// Pelvis orientation.
+    #[serde(with = "quat_xyzw")]
+    #[schemars(with = "[f32; 4]")]
     pub rot: Quat,
     /// Linear velocity in the world frame (m/s).
+    #[serde(with = "vec3")]
+    #[schemars(with = "[f32; 3]")]
     pub lin_vel: Vec3,
     /// Angular velocity in the world frame (rad/s).
+    #[serde(with = "vec3")]
+    #[schemars(with = "[f32; 3]")]
     pub ang_vel: Vec3,
 }
 
@@ -53,12 +63,53 @@ impl BaseState {
     }
 }
 
+/// `Vec3` as `[x, y, z]`.
+mod vec3 {
+    use physhsi_math::Vec3;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &Vec3, s: S) -> Result<S::Ok, S::Error> {
+        [v.x, v.y, v.z].serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec3, D::Error> {
+        <[f32; 3]>::deserialize(d).map(Vec3::from)
+    }
+}
+
+/// `Quat` as `[x, y, z, w]` (the release's storage order), read back bit-exactly: a quaternion
+/// whose norm is not within 1e-3 of 1 is rejected rather than silently renormalized.
+mod quat_xyzw {
+    use nalgebra::{Quaternion, UnitQuaternion};
+    use physhsi_math::{Quat, quat_to_xyzw};
+    use serde::{Deserialize, Deserializer, Serialize, Serializer, de::Error};
+
+    pub fn serialize<S: Serializer>(q: &Quat, s: S) -> Result<S::Ok, S::Error> {
+        quat_to_xyzw(q).serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Quat, D::Error> {
+        let [x, y, z, w] = <[f32; 4]>::deserialize(d)?;
+        let q = Quaternion::new(w, x, y, z);
+        if (q.norm() - 1.0).abs() > 1e-3 {
+            return Err(D::Error::custom(format!(
+                "quaternion [{x}, {y}, {z}, {w}] is not a unit quaternion"
+            )));
+        }
+        Ok(UnitQuaternion::new_unchecked(q))
+    }
+}
+
 /// A rigid pose.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct Pose {
     /// Position (m).
+    #[serde(with = "vec3")]
+    #[schemars(with = "[f32; 3]")]
     pub pos: Vec3,
     /// Orientation.
+    #[serde(with = "quat_xyzw")]
+    #[schemars(with = "[f32; 4]")]
     pub rot: Quat,
 }
 
@@ -70,7 +121,7 @@ impl Pose {
 }
 
 /// World poses of the links that observations and rewards use.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct KeyLinks {
     /// `left_palm_link`.
     pub left_palm: Pose,
@@ -99,7 +150,7 @@ impl KeyLinks {
 }
 
 /// Contact normal-force magnitudes (N) on the bodies that rewards and checks use.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
 pub struct ContactForces {
     /// Left foot (ankle-roll link).
     pub left_foot: f32,
@@ -114,24 +165,31 @@ pub struct ContactForces {
 }
 
 /// A scene object as the task sees it (ground truth).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct ObjectSnapshot {
     /// The object's name in the scene (`chair`, `box`, `platform`, …).
     pub name: String,
     /// Pose of its centre.
     pub pose: Pose,
     /// Linear velocity (world, m/s).
+    #[serde(with = "vec3")]
+    #[schemars(with = "[f32; 3]")]
     pub lin_vel: Vec3,
     /// Angular velocity (world, rad/s).
+    #[serde(with = "vec3")]
+    #[schemars(with = "[f32; 3]")]
     pub ang_vel: Vec3,
     /// Half extents of its box (m).
+    #[serde(with = "vec3")]
+    #[schemars(with = "[f32; 3]")]
     pub half_extents: Vec3,
     /// Whether it is present in the scene (hidden objects do not collide).
     pub enabled: bool,
 }
 
-/// Everything a task may read after a control step.
-#[derive(Debug, Clone, PartialEq)]
+/// Everything a task may read after a control step. Serialized (the audit log) with vectors as
+/// `[x, y, z]` and orientations as `[x, y, z, w]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct Snapshot {
     /// Control steps since the episode began.
     pub step: u32,

@@ -1,7 +1,8 @@
 //! The G1's collision model: which links collide, with which primitive, and with whom.
 //!
 //! Every robot collider is a box. Mesh links get the axis-aligned bounding box of their collision
-//! STL in the link frame (exact for the flat sole of the foot, which matters most); the knees keep
+//! STL in the link frame (exact for the flat sole of the foot, which matters most), the thighs
+//! their oriented bounding box ([`Body::mesh_converter`]); the knees keep
 //! the two boxes of the URDF. Links whose contacts do not matter for the tasks (hip pitch/roll
 //! housings, ankle-pitch spacers, shoulder pitch/roll, wrists, fingers, head) get none.
 //!
@@ -13,7 +14,7 @@
 use super::links::Body;
 use super::tree::Tree;
 use rapier3d::math::{Pose, Vector};
-use rapier3d::prelude::{Group, InteractionGroups, InteractionTestMode};
+use rapier3d::prelude::{Group, InteractionGroups, InteractionTestMode, MeshConverter};
 use rapier3d_urdf::UrdfRobot;
 
 /// The interaction groups of the robot's colliders and of the scene.
@@ -96,17 +97,22 @@ pub struct RobotCollider {
     pub group: CollisionGroup,
 }
 
-/// Picks the colliders from the loader's output (meshes already turned into link-frame AABBs;
-/// the foot's tiny sole spheres are dropped, only boxes are kept). The error names a listed link
-/// that is missing from the URDF or has no box.
+/// Picks the colliders from the loader's outputs, one per mesh converter (`loaded[0]` with
+/// [`MeshConverter::Aabb`], `loaded[1]` with [`MeshConverter::Obb`]); each body takes its boxes
+/// from the output of its [`Body::mesh_converter`]. The foot's tiny sole spheres are dropped, only
+/// boxes are kept. The error names a listed link that is missing from the URDF or has no box.
 pub(crate) fn select(
     tree: &Tree,
-    loaded: &UrdfRobot,
+    loaded: &[&UrdfRobot; 2],
     urdf: &rapier3d_urdf::urdf_rs::Robot,
 ) -> Result<Vec<RobotCollider>, String> {
     let mut out = Vec::new();
     for part in Body::ALL {
         let name = part.urdf_link();
+        let loaded = match part.mesh_converter() {
+            MeshConverter::Obb => loaded[1],
+            _ => loaded[0],
+        };
         let frame =
             tree.frames.get(name).ok_or_else(|| format!("link `{name}` (needed for collision) not found"))?;
         let Some(link) = loaded.links.iter().find(|l| urdf.links[l.urdf_link_index].name == name) else {

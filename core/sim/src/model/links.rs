@@ -129,6 +129,19 @@ impl Body {
         Body::RightHand,
     ];
 
+    /// How the link's collision mesh becomes a box: the oriented bounding box for the thighs
+    /// (their mesh runs diagonally through the link frame, so the axis-aligned box is ~0.2 m
+    /// deep and lifts a seated robot off the seat) and the pelvis contour (same seated share,
+    /// smaller drift, `docs/simulation.md`); the link-frame AABB for the rest (exact for the
+    /// flat sole).
+    pub fn mesh_converter(self) -> rapier3d::prelude::MeshConverter {
+        use rapier3d::prelude::MeshConverter;
+        match self {
+            Body::LeftThigh | Body::RightThigh | Body::Pelvis => MeshConverter::Obb,
+            _ => MeshConverter::Aabb,
+        }
+    }
+
     /// The URDF link whose colliders make up this body.
     pub fn urdf_link(self) -> &'static str {
         match self {

@@ -128,14 +128,17 @@ impl G1Model {
     pub fn from_files(urdf_path: &Path, order_path: &Path, options: &ModelOptions) -> Result<G1Model> {
         let urdf_err = |message: String| SimError::Urdf { path: urdf_path.to_path_buf(), message };
         let text = read(urdf_path)?;
-        let loader = UrdfLoaderOptions {
-            mesh_converter: Some(MeshConverter::Aabb),
-            squeeze_empty_fixed_links: false,
-            ..UrdfLoaderOptions::default()
-        };
         let mesh_dir = urdf_path.parent().unwrap_or(Path::new("."));
-        let (loaded, urdf) =
-            UrdfRobot::from_str(&text, loader, mesh_dir).map_err(|e| urdf_err(format!("{e:#}")))?;
+        let load = |converter: MeshConverter| {
+            let loader = UrdfLoaderOptions {
+                mesh_converter: Some(converter),
+                squeeze_empty_fixed_links: false,
+                ..UrdfLoaderOptions::default()
+            };
+            UrdfRobot::from_str(&text, loader, mesh_dir).map_err(|e| urdf_err(format!("{e:#}")))
+        };
+        let (loaded, urdf) = load(MeshConverter::Aabb)?;
+        let (loaded_obb, _) = load(MeshConverter::Obb)?;
         let tree = tree::build(&urdf).map_err(urdf_err)?;
         let order = parse_joint_order(order_path, &read(order_path)?)?;
         if tree.joints.len() != NUM_JOINTS {
@@ -181,7 +184,7 @@ impl G1Model {
         }
         let standing = std::array::from_fn(|i| gains::standing_default(&joints[i].name));
         let seated = std::array::from_fn(|i| gains::seated_default(&joints[i].name));
-        let colliders = collision::select(&tree, &loaded, &urdf).map_err(urdf_err)?;
+        let colliders = collision::select(&tree, &[&loaded, &loaded_obb], &urdf).map_err(urdf_err)?;
         let link_frames = Link::ALL
             .iter()
             .map(|l| {
