@@ -7,7 +7,9 @@
 //! (starts at radius U(0.5, 1.5), so part of the error is the approach to the circle).
 //! Bounds: radial |‖p‖ − 1| < 0.25 and speed |‖v‖ − 1| < 0.25 after 100 iterations
 //! (64 envs × 40 steps). Measured (paper objective, BCE + softplus reward, w_gp 1.0): radial
-//! 0.162, speed 0.157; with style weight 0: radial 1.170, speed 0.680 (bound: radial > 0.5).
+//! 0.192, speed 0.127; with style weight 0: radial 0.328, speed 0.862. Without the style reward
+//! the point mass does not circulate (bound: speed error > 0.5); its radial error alone says
+//! little, since a mass that stays where it starts (radius U(0.5, 1.5)) already scores ≈ 0.25.
 //! The release's least-squares objective (w_gp 0.5), 80 iterations: radial 0.127, speed 0.077
 //! (ignored test, run with `cargo test -p physhsi-learn --test amp_circle -- --ignored`).
 
@@ -45,7 +47,10 @@ fn style_reward_alone_imitates_the_circle() {
         radial < 0.25 && speed < 0.25,
         "AMP policy strays from the circle: radial {radial}, speed {speed}"
     );
-    assert!(radial0 > 0.5, "without the style reward the policy should not follow the circle");
+    assert!(
+        speed0 > 0.5,
+        "without the style reward the policy should not circulate: radial {radial0}, speed {speed0}"
+    );
 }
 
 /// Ignored in CI to keep the suite short (it repeats the training above with the release's

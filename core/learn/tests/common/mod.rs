@@ -353,6 +353,8 @@ pub fn circle_config(style: f32, seed: u64) -> LearnConfig {
     c.networks.critic_hidden = vec![64, 64];
     c.amp.hidden = vec![64, 64];
     c.reward.weights = [("effort".to_string(), 0.01)].into();
+    // The effort weight is meant per step (the toy's 0.01 was chosen that way), not per second.
+    c.reward.dt_scaled_weights = false;
     c.reward.style = StyleSchedule::Constant { value: style };
     c
 }
