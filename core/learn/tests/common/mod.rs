@@ -207,6 +207,8 @@ pub fn reach_config(critic: CriticKind, seed: u64) -> LearnConfig {
     c.networks.critic_hidden = vec![32, 32];
     c.networks.critic = critic;
     c.reward.weights = [("distance".to_string(), 1.0), ("effort".to_string(), 0.01)].into();
+    // The toys' weights and return thresholds are per step, not per second.
+    c.reward.dt_scaled_weights = false;
     c.reward.style = StyleSchedule::Constant { value: 0.0 };
     c
 }
@@ -353,7 +355,7 @@ pub fn circle_config(style: f32, seed: u64) -> LearnConfig {
     c.networks.critic_hidden = vec![64, 64];
     c.amp.hidden = vec![64, 64];
     c.reward.weights = [("effort".to_string(), 0.01)].into();
-    // The effort weight is meant per step (the toy's 0.01 was chosen that way), not per second.
+    // The toys' weights and return thresholds are per step, not per second.
     c.reward.dt_scaled_weights = false;
     c.reward.style = StyleSchedule::Constant { value: style };
     c
