@@ -317,7 +317,7 @@ impl VecEnv for TaskVecEnv {
         }
         let shared = &self.shared;
         let audited = self.recording.as_ref().filter(|r| r.steps_left > 0).map_or(0, |r| r.envs);
-        let outs: Vec<SlotOutput> = self
+        let mut outs: Vec<SlotOutput> = self
             .pool
             .install(|| {
                 self.slots
@@ -331,7 +331,6 @@ impl VecEnv for TaskVecEnv {
                     .collect::<anyhow::Result<Vec<_>>>()
             })
             .map_err(env_error)?;
-        let mut outs = outs;
         let audits = outs
             .iter_mut()
             .enumerate()

@@ -64,29 +64,21 @@ fn points(rows: &[serde_json::Value], key: &str) -> Vec<(f64, f64)> {
     rows.iter().filter_map(|r| Some((lookup(r, "env_steps")?, lookup(r, key)?))).collect()
 }
 
-/// Draws the learning curves of `run_dir/train.jsonl` into `out` (written to a temporary file
-/// first, then renamed).
+/// Draws the learning curves of `run_dir/train.jsonl` into `out` (through a temporary file).
 pub fn plot_run(run_dir: &Path, out: &Path) -> anyhow::Result<()> {
     let log = run_dir.join("train.jsonl");
     let rows = read_log(&log)?;
     if rows.is_empty() {
         bail!("{}: no iterations logged yet", log.display());
     }
-    plotters::style::register_font("sans-serif", FontStyle::Normal, physhsi_assets::PLOT_FONT_TTF)
-        .map_err(|_| anyhow::anyhow!("the embedded font could not be registered"))?;
-    // The image encoder picks the format from the extension, so the temporary file ends in .png.
-    let tmp = out.with_extension("tmp.png");
-    {
-        let root = BitMapBackend::new(&tmp, (1500, 900)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| anyhow::anyhow!("{e}"))?;
+    super::png::write_png(out, (1500, 900), |root| {
         let title = format!("learning curves: {}", run_dir.display());
         let root = root.titled(&title, ("sans-serif", 24)).map_err(|e| anyhow::anyhow!("{e}"))?;
         for (area, panel) in root.split_evenly((2, 3)).iter().zip(&PANELS) {
             draw_panel(area, panel, &rows)?;
         }
-        root.present().map_err(|e| anyhow::anyhow!("{e}"))?;
-    }
-    std::fs::rename(&tmp, out).with_context(|| format!("cannot write {}", out.display()))
+        Ok(())
+    })
 }
 
 fn draw_panel<DB: DrawingBackend>(

@@ -31,47 +31,41 @@ pub fn yaw_of(rot: &physhsi_math::Quat) -> f32 {
     heading(rot)
 }
 
-/// Draws the trajectories (green: success, red: failure) into a PNG.
+/// Draws the trajectories (green: success, red: failure) into a PNG (through a temporary file).
 pub fn plot(path: &Path, title: &str, trajectories: &[Trajectory]) -> anyhow::Result<()> {
-    plotters::style::register_font("sans-serif", FontStyle::Normal, physhsi_assets::PLOT_FONT_TTF)
-        .map_err(|_| anyhow::anyhow!("the embedded font could not be registered"))?;
     let extent = trajectories
         .iter()
         .flat_map(|t| t.points.iter())
         .fold(1.0f32, |m, (x, y)| m.max(x.abs()).max(y.abs()))
         .min(10.0)
         * 1.05;
-    let root = BitMapBackend::new(path, (800, 800)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 22))
-        .margin(15)
-        .x_label_area_size(40)
-        .y_label_area_size(50)
-        .build_cartesian_2d(-extent..extent, -extent..extent)
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
-    chart
-        .configure_mesh()
-        .x_desc("x along the object's heading (m)")
-        .y_desc("y (m)")
-        .draw()
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
-    for t in trajectories {
-        let colour = if t.success { GREEN.mix(0.6) } else { RED.mix(0.6) };
+    super::png::write_png(path, (800, 800), |root| {
+        let err = |e: DrawingAreaErrorKind<_>| anyhow::anyhow!("{e}");
+        let mut chart = ChartBuilder::on(root)
+            .caption(title, ("sans-serif", 22))
+            .margin(15)
+            .x_label_area_size(40)
+            .y_label_area_size(50)
+            .build_cartesian_2d(-extent..extent, -extent..extent)
+            .map_err(err)?;
         chart
-            .draw_series(LineSeries::new(t.points.iter().copied(), colour))
-            .map_err(|e| anyhow::anyhow!("{e}"))?;
-        if let Some(&start) = t.points.first() {
-            chart
-                .draw_series(std::iter::once(Circle::new(start, 3, colour.filled())))
-                .map_err(|e| anyhow::anyhow!("{e}"))?;
+            .configure_mesh()
+            .x_desc("x along the object's heading (m)")
+            .y_desc("y (m)")
+            .draw()
+            .map_err(err)?;
+        for t in trajectories {
+            let colour = if t.success { GREEN.mix(0.6) } else { RED.mix(0.6) };
+            chart.draw_series(LineSeries::new(t.points.iter().copied(), colour)).map_err(err)?;
+            if let Some(&start) = t.points.first() {
+                chart.draw_series(std::iter::once(Circle::new(start, 3, colour.filled()))).map_err(err)?;
+            }
         }
-    }
-    chart
-        .draw_series(std::iter::once(Rectangle::new([(-0.2, -0.2), (0.2, 0.2)], BLACK.stroke_width(2))))
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
-    root.present().map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
-    Ok(())
+        chart
+            .draw_series(std::iter::once(Rectangle::new([(-0.2, -0.2), (0.2, 0.2)], BLACK.stroke_width(2))))
+            .map_err(err)?;
+        Ok(())
+    })
 }
 
 #[cfg(test)]
