@@ -1,23 +1,29 @@
 //! Issue 2 item 9b: the release's 136 stable sitting poses (`dataset/stable_sit_pos`), placed on
 //! their chair under a PD hold of the stored joint angles, stay seated for 2 s.
 //!
-//! "Seated" = the pelvis moves less than 5 cm. The chair is the release's stand-up chair, a thin
-//! static platform of 0.4 × 0.8 m (its base size, spec §6.1) whose centre is the stored chair
-//! state and whose top is 5 mm above it; the stored velocities are zeroed (the pose is placed,
-//! not thrown). The test asserts that at least 90 % of the poses stay seated and prints the
-//! measured fraction and the worst drifts.
+//! "Seated" = the pelvis moves less than 5 cm from where it was placed. The chair is the
+//! release's stand-up chair, a thin static platform of 0.4 × 0.8 m (its base size, spec §6.1)
+//! whose centre is the stored chair state and whose top is 5 mm above it; the stored velocities
+//! are zeroed (the pose is placed, not thrown). "Placed" = written as stored, then lifted straight
+//! up out of the seat and the ground ([`World::lift_out_of_scene`]): the poses were recorded in
+//! PhysX with convex hulls of the meshes, and with our boxes their pelvis and thighs start
+//! 3.0 cm (median, max 6.9 cm) inside the seat; unlifted, the contact solver kicks them out and
+//! the kick alone is most of the measured drift. The test asserts that at least 90 % of the poses
+//! stay seated and prints the measured fraction, the lifts and the worst drifts.
 //!
 //! **Known failure, hence `#[ignore]`** (run it with `cargo test -p physhsi-tests --test
-//! stable_sitting -- --ignored --nocapture`): measured 90/136 = 66 % seated, median drift
-//! 3.2 cm (35 % before the thighs and pelvis got oriented bounding boxes instead of link-frame
-//! AABBs, `docs/simulation.md`). What the failing poses show: about 30 slide forward off the seat
-//! and fall, most of them with one knee folded (≈ 2.1 rad) under a seat 0.35–0.7 m high; the
-//! rest creep 5–15 cm. The release recorded these poses from a sitting policy that was actively
-//! balancing (the stored joint velocities reach 6.6 rad/s), in PhysX with convex hulls of the
-//! meshes; a pure PD hold of the stored angles is a stricter test than the release ever ran,
-//! and the remaining causes (box versus hull shapes, the gravity sag of a PD hold, friction)
-//! are not separated yet. This test is the acceptance check for the fix and is un-ignored when
-//! it passes.
+//! stable_sitting -- --ignored --nocapture`): measured 104/136 = 76.5 % seated, median drift
+//! 2.1 cm (66 % unlifted, 35 % before the thighs and pelvis got oriented bounding boxes,
+//! `docs/simulation.md`). 27 of the 32 failures are `_box` poses (000–081), 5 are `_plane`
+//! poses: most pitch forward off the seat, one knee folded (≈ 2.1 rad) under a seat 0.35–0.7 m
+//! high; the trace of pose 111 shows the butt unloading and the hips flexing under the upper
+//! body's weight (hip pitch torque −2 → +35 N·m) until the feet take the load. Not the cause
+//! (each measured, same share within ±2 poses): solver iterations 1 → 4, robot friction 1.0 →
+//! 1.5, internal PGS iterations 1 → 4, the stored velocities instead of zero, a deeper seat
+//! (0.48 m), convex hulls instead of boxes for the pelvis and thighs (74 % lifted). The release
+//! recorded these poses from a sitting policy that was actively balancing (stored joint
+//! velocities reach 6.6 rad/s); a pure PD hold of the stored angles is a stricter test than the
+//! release ever ran. This test is the acceptance check and is un-ignored when it passes.
 
 use physhsi_math::{Vec3, quat_from_xyzw};
 use physhsi_motion::rsi::StablePose;
@@ -25,8 +31,10 @@ use physhsi_sim::{G1Model, JointArray, ModelOptions, RobotStateWrite, SimConfig,
 
 const HOLD_STEPS: usize = 100; // 2 s at 50 Hz
 const SEATED_DRIFT_M: f32 = 0.05;
+const MAX_LIFT_M: f32 = 0.1;
 
-fn hold(model: &std::sync::Arc<G1Model>, pose: &StablePose) -> f32 {
+/// One hold: (lift out of the scene, largest pelvis drift from the placed position).
+fn hold(model: &std::sync::Arc<G1Model>, pose: &StablePose) -> (f32, f32) {
     let cfg = SimConfig::default();
     let mut world = World::new(model.clone(), &cfg).expect("world");
     let c = &pose.chair_state;
@@ -36,10 +44,9 @@ fn hold(model: &std::sync::Arc<G1Model>, pose: &StablePose) -> f32 {
     let r = &pose.root_state;
     let mut q: JointArray = [0.0; 29];
     q.copy_from_slice(&pose.joint_pos);
-    let start = Vec3::new(r[0], r[1], r[2]);
     world
         .write_robot_state(&RobotStateWrite {
-            root_pos: start,
+            root_pos: Vec3::new(r[0], r[1], r[2]),
             root_rot: quat_from_xyzw([r[3], r[4], r[5], r[6]]),
             lin_vel: Vec3::zeros(),
             ang_vel: Vec3::zeros(),
@@ -47,25 +54,26 @@ fn hold(model: &std::sync::Arc<G1Model>, pose: &StablePose) -> f32 {
             qd: [0.0; 29],
         })
         .expect("state");
+    let lift = world.lift_out_of_scene(MAX_LIFT_M).expect("the pose can be lifted out of the chair");
+    let start = world.robot().root_pos;
     world.reset_delay_buffer();
-    let default = *world.default_pose();
-    let scale = cfg.action_scale;
-    let mut action: JointArray = [0.0; 29];
-    for j in 0..29 {
-        action[j] = (q[j] - default[j]) / scale;
-    }
+    let action = world.action_for_targets(&q);
     let mut drift: f32 = 0.0;
     for _ in 0..HOLD_STEPS {
         if !world.step(&action).is_ok() {
-            return f32::INFINITY;
+            return (lift, f32::INFINITY);
         }
         drift = drift.max((world.robot().root_pos - start).norm());
     }
-    drift
+    (lift, drift)
+}
+
+fn median(sorted: &[f32]) -> f32 {
+    sorted[sorted.len() / 2]
 }
 
 #[test]
-#[ignore = "known failure: 66 % seated with box colliders (see the module doc)"]
+#[ignore = "known failure: 76.5 % seated with box colliders (see the module doc)"]
 fn stable_sitting_poses_stay_seated_under_pd_hold() {
     let Some(assets) = physhsi_assets::for_test("stable_sitting_poses_stay_seated_under_pd_hold") else {
         return;
@@ -73,17 +81,20 @@ fn stable_sitting_poses_stay_seated_under_pd_hold() {
     let poses = StablePose::read_dir(&assets.stable_sit_dir()).expect("stable poses");
     assert_eq!(poses.len(), 136, "the release ships 136 stable sitting poses");
     let model = G1Model::load(&assets, &ModelOptions::default()).expect("model");
-    let drifts: Vec<f32> = poses.iter().map(|p| hold(&model, p)).collect();
+    let (mut lifts, mut drifts): (Vec<f32>, Vec<f32>) = poses.iter().map(|p| hold(&model, p)).unzip();
     let seated = drifts.iter().filter(|&&d| d < SEATED_DRIFT_M).count();
     let fraction = seated as f32 / drifts.len() as f32;
-    let mut sorted = drifts.clone();
-    sorted.sort_by(f32::total_cmp);
+    lifts.sort_by(f32::total_cmp);
+    drifts.sort_by(f32::total_cmp);
     eprintln!(
-        "stable sitting: {seated}/{} poses seated ({:.1} %), median drift {:.4} m, worst {:.4} m",
+        "stable sitting: {seated}/{} poses seated ({:.1} %), median drift {:.4} m, worst {:.4} m; \
+         lift out of the seat median {:.4} m, max {:.4} m",
         drifts.len(),
         100.0 * fraction,
-        sorted[sorted.len() / 2],
-        sorted[sorted.len() - 1]
+        median(&drifts),
+        drifts[drifts.len() - 1],
+        median(&lifts),
+        lifts[lifts.len() - 1]
     );
-    assert!(fraction >= 0.9, "only {:.1} % of the poses stayed seated; drifts {sorted:?}", 100.0 * fraction);
+    assert!(fraction >= 0.9, "only {:.1} % of the poses stayed seated; drifts {drifts:?}", 100.0 * fraction);
 }

@@ -22,5 +22,6 @@ pub use model::{
 };
 pub use randomization::{DomainRandomization, EpisodeParams, OffsetMode, Range};
 pub use world::{
-    BlowUp, ObjectId, ObjectState, RobotState, RobotStateWrite, ShapeInstance, ShapeKind, StepHealth, World,
+    BlowUp, LIFT_TOLERANCE_M, ObjectId, ObjectState, RobotState, RobotStateWrite, ShapeInstance, ShapeKind,
+    StepHealth, World,
 };

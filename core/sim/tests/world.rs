@@ -275,3 +275,80 @@ fn action_delay_is_counted_in_substeps() {
     assert!(held < 3.0, "delay 4: elbow torque {held} N·m should only hold the pose");
     assert!((commanded - 25.0).abs() < 0.5, "delay 3: elbow torque {commanded} N·m");
 }
+
+/// The standing robot written with its lowest collider `depth` into the ground.
+fn sunk_standing(m: &G1Model, depth: f32) -> RobotStateWrite {
+    let q = m.default_pose(DefaultPose::Standing);
+    RobotStateWrite {
+        root_pos: Vec3::new(0.0, 0.0, -m.lowest_point_in_pelvis(&q) - depth),
+        root_rot: Quat::identity(),
+        lin_vel: Vec3::new(0.1, 0.0, 0.0),
+        ang_vel: Vec3::zeros(),
+        q,
+        qd: [0.0; NUM_JOINTS],
+    }
+}
+
+#[test]
+fn lift_out_of_scene_takes_a_sunk_robot_out_of_the_ground_and_keeps_its_joints() {
+    let Some(m) = model() else { return };
+    let mut w = World::new(m.clone(), &SimConfig::default()).unwrap();
+    let s = sunk_standing(&m, 0.03);
+    w.write_robot_state(&s).unwrap();
+    let depth = w.resting_penetration();
+    assert!((depth - 0.03).abs() < 1e-3, "feet 3 cm in the ground, measured {depth}");
+    let lift = w.lift_out_of_scene(0.1).unwrap();
+    assert!((lift - 0.03).abs() < 1e-3, "lift {lift}");
+    assert!(w.resting_penetration() <= LIFT_TOLERANCE_M);
+    let r = w.robot();
+    assert!((r.root_pos - (s.root_pos + Vec3::new(0.0, 0.0, lift))).norm() < 1e-5, "{:?}", r.root_pos);
+    assert!(r.root_rot.angle_to(&s.root_rot) < 1e-6);
+    assert!((r.lin_vel_world - s.lin_vel).norm() < 1e-4, "velocities are kept");
+    for j in 0..NUM_JOINTS {
+        assert!((r.q[j] - s.q[j]).abs() < 1e-5, "joint {j} moved");
+    }
+    // Already out: nothing to do.
+    assert_eq!(w.lift_out_of_scene(0.1).unwrap(), 0.0);
+}
+
+#[test]
+fn lift_out_of_scene_ignores_side_contacts_and_refuses_too_large_lifts() {
+    let Some(m) = model() else { return };
+    let mut w = World::new(m.clone(), &SimConfig::default()).unwrap();
+    // A wall pressed 2 cm into the robot's front: its normal is horizontal, a lift cannot help.
+    let s = sunk_standing(&m, -0.01);
+    w.write_robot_state(&s).unwrap();
+    let mut front = f32::MIN;
+    for c in w.collision_shapes().iter().filter(|c| c.name.starts_with("robot/")) {
+        let ShapeKind::Box { half_extents: h } = c.kind else { continue };
+        for k in 0..8 {
+            let s = |bit: usize| if k & bit == 0 { -1.0 } else { 1.0 };
+            front = front.max((c.pos + c.rot * Vec3::new(s(1) * h.x, s(2) * h.y, s(4) * h.z)).x);
+        }
+    }
+    let half = Vec3::new(0.5, 1.0, 1.0);
+    let wall_x = front - 0.02;
+    w.add_static_box("wall", half, Vec3::new(wall_x + half.x, 0.0, 1.0), Quat::identity()).unwrap();
+    assert_eq!(w.resting_penetration(), 0.0, "the robot stands 1 cm above the ground");
+    // Too deep for the allowed lift: refused, the state restored.
+    let mut w = World::new(m.clone(), &SimConfig::default()).unwrap();
+    let s = sunk_standing(&m, 0.05);
+    w.write_robot_state(&s).unwrap();
+    let err = w.lift_out_of_scene(0.02).unwrap_err().to_string();
+    assert!(err.contains("robot placement") && err.contains("0.02"), "{err}");
+    assert!((w.robot().root_pos - s.root_pos).norm() < 1e-5);
+}
+
+#[test]
+fn action_for_targets_inverts_the_pd_target_law() {
+    let Some(m) = model() else { return };
+    let w = World::new(m.clone(), &SimConfig::default()).unwrap();
+    let default = *w.default_pose();
+    assert_eq!(w.action_for_targets(&default), [0.0; NUM_JOINTS]);
+    let scale = w.config().action_scale;
+    let targets: JointArray = std::array::from_fn(|j| default[j] + 0.1 * j as f32);
+    let a = w.action_for_targets(&targets);
+    for j in 0..NUM_JOINTS {
+        assert!((default[j] + scale * a[j] - targets[j]).abs() < 1e-6, "joint {j}");
+    }
+}

@@ -8,9 +8,10 @@
 //! fraction of holds that fell (pelvis below 0.3 m or a blow-up) and, for chair and bed clips,
 //! over the holds whose reference state has the pelvis on the object (within 0.3 m horizontally,
 //! 0–0.3 m above it):
-//! - *rests on object*: the hold neither fell nor drifted 5 cm, and at its end the object carries
-//!   at least half the robot's weight (the contact normal forces on every body except the feet;
-//!   a seated robot bears on its pelvis and thighs, a lying one on its trunk);
+//! - *supported by object*: the hold did not fall and at its end the object carries at least half
+//!   the robot's weight (the contact normal forces on every body except the feet; a seated robot
+//!   bears on its pelvis and thighs, a lying one on its trunk), however far it slid;
+//! - *rests on object*: supported, and the pelvis also drifted less than 5 cm;
 //! - *pelvis on object*: the same, with the stricter test that the pelvis itself touches the
 //!   object (> 1 N), which fails when the robot sits on its thighs.
 
@@ -47,6 +48,7 @@ struct HoldResult {
     drift: f32,
     height_error: f32,
     fell: bool,
+    supported_by_object: Option<bool>,
     rests_on_object: Option<bool>,
     pelvis_on_object: Option<bool>,
 }
@@ -66,8 +68,10 @@ pub struct SkillSummary {
     pub height_error_mean_m: f32,
     /// Fraction of holds that fell or blew up.
     pub fell_fraction: f32,
-    /// For chair/bed skills: fraction of the seated/lying holds resting on the object (it carries
-    /// ≥ 50 % of the weight, no fall, drift < 5 cm).
+    /// For chair/bed skills: fraction of the seated/lying holds that end supported by the object
+    /// (it carries ≥ 50 % of the weight, no fall), however far the pelvis moved on it.
+    pub supported_by_object_fraction: Option<f32>,
+    /// The same and the pelvis also held still (drift < 5 cm): resting on the object.
     pub rests_on_object_fraction: Option<f32>,
     /// The same with the pelvis itself touching the object.
     pub pelvis_on_object_fraction: Option<f32>,
@@ -122,11 +126,7 @@ fn hold(model: &Arc<G1Model>, state: &MotionState, hold_s: f32) -> anyhow::Resul
         qd: [0.0; 29],
     })?;
     world.reset_delay_buffer();
-    let default = *world.default_pose();
-    let mut action = [0.0; 29];
-    for j in 0..29 {
-        action[j] = (q[j] - default[j]) / cfg.action_scale;
-    }
+    let action = world.action_for_targets(&q);
     let steps = (hold_s / (cfg.dt * cfg.decimation as f32)).round().max(1.0) as usize;
     let mut drift: f32 = 0.0;
     let mut fell = false;
@@ -144,11 +144,13 @@ fn hold(model: &Arc<G1Model>, state: &MotionState, hold_s: f32) -> anyhow::Resul
     let end = world.robot().root_pos;
     let seated = object.is_some() && seated_in_reference(state);
     let held = !fell && drift < 0.05;
+    let supported = !fell && object_load_share(&world) >= 0.5;
     Ok(HoldResult {
         drift: if fell { f32::INFINITY } else { drift },
         height_error: end.z - state.root_pos.z,
         fell,
-        rests_on_object: seated.then(|| held && object_load_share(&world) >= 0.5),
+        supported_by_object: seated.then_some(supported),
+        rests_on_object: seated.then_some(held && supported),
         pelvis_on_object: seated.then_some(held && pelvis_contact),
     })
 }
@@ -176,6 +178,9 @@ fn summarize(skill: &str, results: &[HoldResult]) -> SkillSummary {
         height_error_mean_m: finite.iter().map(|r| r.height_error.abs()).sum::<f32>()
             / finite.len().max(1) as f32,
         fell_fraction: results.iter().filter(|r| r.fell).count() as f32 / results.len().max(1) as f32,
+        supported_by_object_fraction: fraction(
+            results.iter().filter_map(|r| r.supported_by_object).collect(),
+        ),
         rests_on_object_fraction: fraction(results.iter().filter_map(|r| r.rests_on_object).collect()),
         pelvis_on_object_fraction: fraction(results.iter().filter_map(|r| r.pelvis_on_object).collect()),
     }
@@ -213,19 +218,20 @@ pub fn run(args: &CheckArgs) -> anyhow::Result<()> {
         return Ok(());
     }
     println!(
-        "| skill | holds | drift median (m) | drift max (m) | height error (m) | fell | rests on object | pelvis on object |"
+        "| skill | holds | drift median (m) | drift max (m) | height error (m) | fell | supported by object | rests on object | pelvis on object |"
     );
-    println!("|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|");
     let percent = |f: Option<f32>| f.map_or("–".to_string(), |f| format!("{:.0} %", 100.0 * f));
     for r in rows {
         println!(
-            "| {} | {} | {:.3} | {:.3} | {:.3} | {:.0} % | {} | {} |",
+            "| {} | {} | {:.3} | {:.3} | {:.3} | {:.0} % | {} | {} | {} |",
             r.skill,
             r.holds,
             r.drift_median_m,
             r.drift_max_m,
             r.height_error_mean_m,
             100.0 * r.fell_fraction,
+            percent(r.supported_by_object_fraction),
             percent(r.rests_on_object_fraction),
             percent(r.pelvis_on_object_fraction)
         );
@@ -251,12 +257,23 @@ mod tests {
         let rows = check(&args).unwrap();
         let sit = rows.iter().find(|r| r.skill == "sitDown").expect("sitDown skill");
         let loco = rows.iter().find(|r| r.skill == "loco").expect("loco skill");
-        for f in [sit.rests_on_object_fraction, sit.pelvis_on_object_fraction] {
+        for f in
+            [sit.supported_by_object_fraction, sit.rests_on_object_fraction, sit.pelvis_on_object_fraction]
+        {
             assert!(f.is_some_and(|f| (0.0..=1.0).contains(&f)), "{sit:?}");
         }
         // A chair synthesized at the wrong place or height would carry none of them.
         assert!(sit.rests_on_object_fraction.is_some_and(|f| f > 0.0), "{sit:?}");
-        assert_eq!((loco.rests_on_object_fraction, loco.pelvis_on_object_fraction), (None, None));
+        // Resting (supported and still) is the stricter of the two.
+        assert!(sit.supported_by_object_fraction >= sit.rests_on_object_fraction, "{sit:?}");
+        assert_eq!(
+            (
+                loco.supported_by_object_fraction,
+                loco.rests_on_object_fraction,
+                loco.pelvis_on_object_fraction
+            ),
+            (None, None, None)
+        );
         assert_eq!(loco.fell_fraction, 0.0, "{loco:?}");
         assert!(loco.drift_max_m.is_finite() && loco.drift_max_m < 0.5, "{loco:?}");
         assert_eq!(sit.holds % 4, 0);

@@ -9,11 +9,13 @@ mod build;
 mod health;
 mod io;
 mod objects;
+mod placement;
 mod state;
 
 pub use health::{BlowUp, StepHealth};
 pub use io::{ShapeInstance, ShapeKind};
 pub use objects::ObjectId;
+pub use placement::LIFT_TOLERANCE_M;
 pub use state::{ObjectState, RobotState, RobotStateWrite};
 
 use crate::actuation::{DelayBuffer, PdGains};
@@ -134,6 +136,11 @@ impl World {
     /// The PD target pose for a zero action.
     pub fn default_pose(&self) -> &JointArray {
         &self.gains.q_default
+    }
+
+    /// The action whose PD targets are `targets`: (targets − q_default) / action_scale.
+    pub fn action_for_targets(&self, targets: &JointArray) -> JointArray {
+        std::array::from_fn(|j| (targets[j] - self.gains.q_default[j]) / self.cfg.action_scale)
     }
 
     /// Applies one episode's physical parameters (call at reset). Errors name the bad field.
