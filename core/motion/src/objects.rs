@@ -9,6 +9,44 @@ use physhsi_math::{Quat, Vec3, heading, quat_to_xyzw};
 use crate::clip::{Clip, ObjectKind, ObjectTrack};
 use crate::pt::{PtArchive, PyValue};
 
+/// A static scene box standing in for a synthesized object.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ObjectBox {
+    /// Half extents in the box frame (m).
+    pub half_extents: Vec3,
+    /// Centre (world).
+    pub centre: Vec3,
+    /// Orientation (world): the object's heading only.
+    pub rot: Quat,
+}
+
+/// Chair seat as a box: 0.5 × 0.5 m (the sitdown chair is 0.30–0.48 m square, spec §6.1; the
+/// largest, so that no seated frame misses it), 2 cm thick, top face at the sitting point.
+const CHAIR_HALF: [f32; 3] = [0.25, 0.25, 0.01];
+/// The release's bed, `resources/objects/sofa.urdf` at actor scale 1 (spec §6.1), in the bed
+/// frame whose origin is the lying point on the top face: x ∈ [−0.8, 0.8], y ∈ [−0.55, 0.25],
+/// z ∈ [−0.3, 0]. The point is *not* the centre: the box reaches 0.55 m to one side and 0.25 m
+/// to the other (centring it on the point put the lying clips' limbs inside it: 19 % of the
+/// `data check` holds blew up, none with this box).
+const BED_MIN: [f32; 3] = [-0.8, -0.55, -0.3];
+const BED_MAX: [f32; 3] = [0.8, 0.25, 0.0];
+
+/// The box of a chair or bed whose reference point is `point` with orientation `rot` (its
+/// heading is used); `None` for carried boxes and the loco far target, which are not static
+/// scenery.
+pub fn object_box(kind: ObjectKind, point: Vec3, rot: &Quat) -> Option<ObjectBox> {
+    let yaw = yaw_quat(heading(rot));
+    let (min, max) = match kind {
+        ObjectKind::Chair => {
+            ([-CHAIR_HALF[0], -CHAIR_HALF[1], -2.0 * CHAIR_HALF[2]], [CHAIR_HALF[0], CHAIR_HALF[1], 0.0])
+        }
+        ObjectKind::Bed => (BED_MIN, BED_MAX),
+        ObjectKind::Box | ObjectKind::FarTarget => return None,
+    };
+    let (min, max) = (Vec3::from(min), Vec3::from(max));
+    Some(ObjectBox { half_extents: (max - min) / 2.0, centre: point + yaw * ((max + min) / 2.0), rot: yaw })
+}
+
 /// The lie-down rule of the release's liedown library.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BedRule {
@@ -210,5 +248,51 @@ fn scalar(archive: &PtArchive, key: &str) -> Result<f32, String> {
             v.as_f64().map(|x| x as f32).ok_or(format!("key {key:?} is a {}, expected a number", v.kind()))
         }
         None => Err(format!("key {key:?} is missing")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn corners(b: &ObjectBox) -> (Vec3, Vec3) {
+        let mut lo = Vec3::repeat(f32::INFINITY);
+        let mut hi = Vec3::repeat(f32::NEG_INFINITY);
+        for k in 0..8 {
+            let s = |bit: usize| if k & bit == 0 { -1.0 } else { 1.0 };
+            let h = b.half_extents;
+            let p = b.centre + b.rot * Vec3::new(s(1) * h.x, s(2) * h.y, s(4) * h.z);
+            lo = lo.inf(&p);
+            hi = hi.sup(&p);
+        }
+        (lo, hi)
+    }
+
+    /// The release's sofa, yawed π as the liedown rule places it: its top face holds the lying
+    /// point, and in world axes it reaches 0.25 m to −y and 0.55 m to +y (the bed frame's −y side
+    /// is the long one), ±0.8 m in x, 0.3 m down.
+    #[test]
+    fn bed_box_is_the_release_sofa_around_its_lying_point() {
+        let point = Vec3::new(1.0, 2.0, 0.4);
+        let b = object_box(ObjectKind::Bed, point, &yaw_quat(std::f32::consts::PI)).unwrap();
+        let (lo, hi) = corners(&b);
+        let expect_lo = Vec3::new(0.2, 1.75, 0.1);
+        let expect_hi = Vec3::new(1.8, 2.55, 0.4);
+        assert!((lo - expect_lo).norm() < 1e-5 && (hi - expect_hi).norm() < 1e-5, "{lo:?} {hi:?}");
+    }
+
+    /// A chair seat has its top face at the sitting point and only the heading of the given
+    /// orientation counts; carried boxes and far targets are not scenery.
+    #[test]
+    fn chair_box_tops_at_the_point_and_keeps_only_the_heading() {
+        let point = Vec3::new(-1.0, 0.5, 0.45);
+        let tilted = yaw_quat(0.3) * Quat::from_axis_angle(&nalgebra::Vector3::x_axis(), 0.2);
+        let b = object_box(ObjectKind::Chair, point, &tilted).unwrap();
+        assert!(b.rot.angle_to(&yaw_quat(0.3)) < 1e-5);
+        let (lo, hi) = corners(&b);
+        assert!((hi.z - 0.45).abs() < 1e-6 && (lo.z - 0.43).abs() < 1e-6, "{lo:?} {hi:?}");
+        assert!(((lo.xy() + hi.xy()) / 2.0 - point.xy()).norm() < 1e-5);
+        assert!(object_box(ObjectKind::Box, point, &tilted).is_none());
+        assert!(object_box(ObjectKind::FarTarget, point, &tilted).is_none());
     }
 }

@@ -1,13 +1,13 @@
 //! `physhsi data check <skill-yaml>`: physics consistency of the reference motions.
 //!
 //! For every clip and `--phases` evenly spaced times, the simulator is started from the
-//! re-grounded reference state (what RSI does), the object is synthesized (a thin seat for chair
-//! clips, a box from the floor to the bed's top for lying clips; carried boxes and the loco far
-//! target are left out), and the PD targets are held at the reference joints for `--hold` s.
+//! re-grounded reference state (what RSI does), the object is synthesized
+//! ([`physhsi_motion::objects::object_box`]: a thin seat for chair clips, the release's sofa box
+//! for lying clips; carried boxes and the loco far target are left out), and the PD targets are held at the reference joints for `--hold` s.
 //! Reported per skill: pelvis drift (3-D, max over the hold), final pelvis height error, the
 //! fraction of holds that fell (pelvis below 0.3 m or a blow-up) and, for chair and bed clips,
-//! over the holds whose reference state has the pelvis on the object (within 0.3 m horizontally,
-//! 0–0.3 m above it):
+//! over the holds whose reference state has the pelvis on the object (*seated holds*: within
+//! 0.3 m horizontally and 0–[`SEATED_PELVIS_MAX_HEIGHT_M`] above the object point):
 //! - *supported by object*: the hold did not fall and at its end the object carries at least half
 //!   the robot's weight (the contact normal forces on every body except the feet; a seated robot
 //!   bears on its pelvis and thighs, a lying one on its trunk), however far it slid;
@@ -17,9 +17,9 @@
 
 use clap::Args;
 use physhsi_assets::Assets;
-use physhsi_math::{Quat, Vec3, heading};
-use physhsi_motion::clip::ObjectKind;
+use physhsi_math::Vec3;
 use physhsi_motion::library::{LibraryOptions, MotionLib, MotionState};
+use physhsi_motion::objects::object_box;
 use physhsi_motion::skills::SkillConfig;
 use physhsi_sim::{Body, G1Model, ModelOptions, RobotStateWrite, SimConfig, World};
 use serde::Serialize;
@@ -60,6 +60,9 @@ pub struct SkillSummary {
     pub skill: String,
     /// Holds run.
     pub holds: usize,
+    /// Of them, the holds whose reference pelvis is on the object (the denominator of the three
+    /// object fractions; 0 for skills without a chair or bed).
+    pub seated_holds: usize,
     /// Median of the max pelvis drift (m).
     pub drift_median_m: f32,
     /// Largest pelvis drift (m).
@@ -88,22 +91,6 @@ fn object_load_share(world: &World) -> f32 {
     load / (world.model().total_mass() * 9.81)
 }
 
-fn object_box(kind: ObjectKind, pos: Vec3, rot: &Quat) -> Option<(Vec3, Vec3, Quat)> {
-    let yaw = Quat::from_axis_angle(&nalgebra::Vector3::z_axis(), heading(rot));
-    match kind {
-        ObjectKind::Chair => {
-            let half = Vec3::new(0.25, 0.25, 0.01);
-            Some((half, pos - Vec3::new(0.0, 0.0, half.z), yaw))
-        }
-        ObjectKind::Bed => {
-            let top = pos.z.max(0.05);
-            let half = Vec3::new(0.8, 0.4, top / 2.0);
-            Some((half, Vec3::new(pos.x, pos.y, top / 2.0), yaw))
-        }
-        ObjectKind::Box | ObjectKind::FarTarget => None,
-    }
-}
-
 fn hold(model: &Arc<G1Model>, state: &MotionState, hold_s: f32) -> anyhow::Result<HoldResult> {
     let cfg = SimConfig::default();
     let mut world = World::new(model.clone(), &cfg)?;
@@ -111,8 +98,8 @@ fn hold(model: &Arc<G1Model>, state: &MotionState, hold_s: f32) -> anyhow::Resul
         (Some(kind), Some(o)) => object_box(kind, o.pos, &o.rot),
         _ => None,
     };
-    if let Some((half, centre, rot)) = object {
-        world.add_static_box("object", half, centre, rot)?;
+    if let Some(b) = object {
+        world.add_static_box("object", b.half_extents, b.centre, b.rot)?;
     }
     let mut q = [0.0; 29];
     q.copy_from_slice(&state.joint_pos);
@@ -155,11 +142,16 @@ fn hold(model: &Arc<G1Model>, state: &MotionState, hold_s: f32) -> anyhow::Resul
     })
 }
 
+/// Highest pelvis above the object point that counts as seated or lying: the highest among the
+/// release's 136 stable sitting poses (spec §5.4: 0.11–0.22 m). A looser 0.3 m let in frames of
+/// a robot half risen on its feet (standup "supported" 69 % instead of 79 %).
+const SEATED_PELVIS_MAX_HEIGHT_M: f32 = 0.22;
+
 /// Whether the reference state itself has the pelvis on the object.
 fn seated_in_reference(state: &MotionState) -> bool {
     state.object.is_some_and(|o| {
         let d = state.root_pos - o.pos;
-        d.xy().norm() < 0.3 && (0.0..0.3).contains(&d.z)
+        d.xy().norm() < 0.3 && (0.0..SEATED_PELVIS_MAX_HEIGHT_M).contains(&d.z)
     })
 }
 
@@ -173,6 +165,7 @@ fn summarize(skill: &str, results: &[HoldResult]) -> SkillSummary {
     SkillSummary {
         skill: skill.to_string(),
         holds: results.len(),
+        seated_holds: results.iter().filter(|r| r.supported_by_object.is_some()).count(),
         drift_median_m: drifts.get(drifts.len() / 2).copied().unwrap_or(0.0),
         drift_max_m: drifts.last().copied().unwrap_or(0.0),
         height_error_mean_m: finite.iter().map(|r| r.height_error.abs()).sum::<f32>()
@@ -218,19 +211,20 @@ pub fn run(args: &CheckArgs) -> anyhow::Result<()> {
         return Ok(());
     }
     println!(
-        "| skill | holds | drift median (m) | drift max (m) | height error (m) | fell | supported by object | rests on object | pelvis on object |"
+        "| skill | holds | drift median (m) | drift max (m) | height error (m) | fell | seated holds | supported by object | rests on object | pelvis on object |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
     let percent = |f: Option<f32>| f.map_or("–".to_string(), |f| format!("{:.0} %", 100.0 * f));
     for r in rows {
         println!(
-            "| {} | {} | {:.3} | {:.3} | {:.3} | {:.0} % | {} | {} | {} |",
+            "| {} | {} | {:.3} | {:.3} | {:.3} | {:.0} % | {} | {} | {} | {} |",
             r.skill,
             r.holds,
             r.drift_median_m,
             r.drift_max_m,
             r.height_error_mean_m,
             100.0 * r.fell_fraction,
+            r.seated_holds,
             percent(r.supported_by_object_fraction),
             percent(r.rests_on_object_fraction),
             percent(r.pelvis_on_object_fraction)
@@ -266,6 +260,11 @@ mod tests {
         assert!(sit.rests_on_object_fraction.is_some_and(|f| f > 0.0), "{sit:?}");
         // Resting (supported and still) is the stricter of the two.
         assert!(sit.supported_by_object_fraction >= sit.rests_on_object_fraction, "{sit:?}");
+        // Every seated reference state ends on the chair (measured 100 %, also at 48 phases).
+        assert!(
+            sit.seated_holds > 0 && sit.supported_by_object_fraction.is_some_and(|f| f >= 0.8),
+            "{sit:?}"
+        );
         assert_eq!(
             (
                 loco.supported_by_object_fraction,
@@ -277,6 +276,24 @@ mod tests {
         assert_eq!(loco.fell_fraction, 0.0, "{loco:?}");
         assert!(loco.drift_max_m.is_finite() && loco.drift_max_m < 0.5, "{loco:?}");
         assert_eq!(sit.holds % 4, 0);
+    }
+
+    /// The lying clips rest on the release's sofa box: none falls, and the bed carries the lying
+    /// reference states (a bed centred on the lying point put limbs inside it: 19 % blew up).
+    #[test]
+    fn liedown_check_rests_the_lying_clips_on_the_bed() {
+        let Some(assets) = physhsi_assets::for_test("liedown_check_rests_the_lying_clips_on_the_bed") else {
+            return;
+        };
+        let args =
+            CheckArgs { skill_config: assets.skill_config("liedown"), phases: 4, hold: 0.2, json: true };
+        let rows = check(&args).unwrap();
+        let lie = rows.iter().find(|r| r.skill == "lieDown").expect("lieDown skill");
+        assert_eq!(lie.fell_fraction, 0.0, "{lie:?}");
+        assert!(
+            lie.seated_holds > 0 && lie.supported_by_object_fraction.is_some_and(|f| f >= 0.8),
+            "{lie:?}"
+        );
     }
 
     /// Bad arguments are refused with the flag named.

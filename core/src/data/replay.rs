@@ -3,8 +3,10 @@
 use crate::scene_record::log_world;
 use clap::Args;
 use physhsi_assets::Assets;
+use physhsi_math::{Quat, Vec3};
 use physhsi_motion::import::{ImportOptions, clip_from_pt};
 use physhsi_motion::interp::QuatInterp;
+use physhsi_motion::objects::object_box;
 use physhsi_motion::pt::read_pt;
 use physhsi_motion::sample::sample_frame;
 use physhsi_record::{Provenance, Recorder, StepClock};
@@ -28,17 +30,20 @@ pub fn run(args: &ReplayArgs) -> anyhow::Result<()> {
     let assets = Assets::locate()?;
     let model = G1Model::load(&assets, &ModelOptions::default())?;
     let mut world = World::new(model, &SimConfig::default())?;
+    // Chairs and beds as the scene box `data check` and the tasks use; carried boxes (and the far
+    // target) as a box of the data's size centred on the object point.
+    let placement = |kind, pos: Vec3, rot: Quat, size: Option<[f32; 3]>| match object_box(kind, pos, &rot) {
+        Some(b) => (b.half_extents, b.centre, b.rot),
+        None => {
+            let size = size.unwrap_or([0.4, 0.4, 0.02]);
+            (Vec3::new(size[0] / 2.0, size[1] / 2.0, size[2] / 2.0), pos, rot)
+        }
+    };
     let object = match &clip.object {
         Some(track) => {
-            let size = track.size.unwrap_or([0.4, 0.4, 0.02]);
-            let half = physhsi_math::Vec3::new(size[0] / 2.0, size[1] / 2.0, size[2] / 2.0);
+            let (half, _, _) = placement(track.kind, Vec3::zeros(), Quat::identity(), track.size);
             let name = format!("{:?}", track.kind).to_lowercase();
-            Some(world.add_static_box(
-                &name,
-                half,
-                physhsi_math::Vec3::zeros(),
-                physhsi_math::Quat::identity(),
-            )?)
+            Some((world.add_static_box(&name, half, Vec3::zeros(), Quat::identity())?, track))
         }
         None => None,
     };
@@ -58,7 +63,7 @@ pub fn run(args: &ReplayArgs) -> anyhow::Result<()> {
         let f = sample_frame(&clip, frame, QuatInterp::Slerp);
         let mut q = [0.0; 29];
         q.copy_from_slice(&f.joint_pos);
-        let zero = physhsi_math::Vec3::zeros();
+        let zero = Vec3::zeros();
         world.write_robot_state(&RobotStateWrite {
             root_pos: f.root_pos,
             root_rot: f.root_rot,
@@ -67,8 +72,9 @@ pub fn run(args: &ReplayArgs) -> anyhow::Result<()> {
             q,
             qd: [0.0; 29],
         })?;
-        if let (Some(id), Some((pos, rot))) = (object, f.object) {
-            world.set_object_pose(id, pos, rot, zero, zero)?;
+        if let (Some((id, track)), Some((pos, rot))) = (object, f.object) {
+            let (_, centre, rot) = placement(track.kind, pos, rot, track.size);
+            world.set_object_pose(id, centre, rot, zero, zero)?;
         }
         log_world(&mut rec, clock.at(k), 0, &world)?;
     }
