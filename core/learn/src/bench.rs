@@ -8,6 +8,10 @@
 //!   windows (forward, BCE, backward, penalty, Adam); `disc_*_samples_per_s` = 8192 × updates /
 //!   wall time, with and without the gradient penalty.
 //! * Actor batch-1 inference latency (median and p99 of single-observation forward passes).
+//! * The ceiling: the rate of the learner's own matrix product (`x·Wᵀ` on faer, blocked as in
+//!   every layer) on the PPO minibatch's largest layer (24,576 × 615 → 512), and the PPO rate it
+//!   would allow if every floating-point operation of the update's network passes ran at it
+//!   with nothing else to do (`ppo_gemm_bound_samples_per_s`).
 //!
 //! Each thread count runs inside its own rayon pool of that size.
 
@@ -52,6 +56,14 @@ pub struct ThreadReport {
     pub actor_b1_median_us: f64,
     /// Actor batch-1 latency, 99th percentile (µs).
     pub actor_b1_p99_us: f64,
+    /// Rate of the learner's matrix product on the PPO minibatch's first actor layer (GFLOP/s).
+    pub gemm_gflops: f64,
+    /// Floating-point operations per PPO sample-epoch in the actor and critic passes (forward,
+    /// weight gradients, input gradients of every layer but the first).
+    pub ppo_flops_per_sample: f64,
+    /// `gemm_gflops / ppo_flops_per_sample`: the PPO throughput if the whole update ran at the
+    /// matrix product's rate.
+    pub ppo_gemm_bound_samples_per_s: f64,
 }
 
 /// The whole report: `{"threads": {"1": {…}, "2": {…}}}`.
@@ -140,13 +152,44 @@ fn measure(s: Sizes) -> Result<ThreadReport, LearnError> {
     let gp = disc_throughput(&amp, s, 1.0, &mut rng)?;
     let nogp = disc_throughput(&amp, s, 0.0, &mut rng)?;
     let (median, p99) = actor_latency(&ac, s, &mut rng)?;
+    let minibatch = s.envs * s.steps / cfg.ppo.minibatches.max(1);
+    let gemm_gflops = gemm_rate(minibatch, s.actor_in, s.hidden[0], &mut rng);
+    let ppo_flops_per_sample =
+        mlp_train_flops(s.actor_in, &s.hidden, s.actions) + mlp_train_flops(s.critic_in, &s.hidden, 2);
     Ok(ThreadReport {
         ppo_samples_per_s,
         disc_gp_samples_per_s: gp,
         disc_nogp_samples_per_s: nogp,
         actor_b1_median_us: median,
         actor_b1_p99_us: p99,
+        gemm_gflops,
+        ppo_flops_per_sample,
+        ppo_gemm_bound_samples_per_s: gemm_gflops * 1e9 / ppo_flops_per_sample,
     })
+}
+
+/// FLOPs per sample of one training pass through an MLP: forward, weight gradients and the
+/// input gradient of every layer but the first (2 per multiply-add each).
+fn mlp_train_flops(input: usize, hidden: &[usize], output: usize) -> f64 {
+    let widths: Vec<usize> = std::iter::once(input).chain(hidden.iter().copied()).chain([output]).collect();
+    let macs: Vec<f64> = widths.windows(2).map(|w| (w[0] * w[1]) as f64).collect();
+    2.0 * (2.0 * macs.iter().sum::<f64>() + macs[1..].iter().sum::<f64>())
+}
+
+/// GFLOP/s of the layer forward product `x[n×inp]·wᵀ` (best of 3 timed repetitions).
+fn gemm_rate(n: usize, inp: usize, out: usize, rng: &mut ChaCha8Rng) -> f64 {
+    let x = random_matrix(rng, n, inp);
+    let w = random_matrix(rng, out, inp);
+    let mut dst = vec![0.0f32; n * out];
+    crate::linalg::x_wt(&mut dst, &x.data, &w.data, n, inp, out, crate::linalg::Mode::Replace);
+    let mut best = f64::INFINITY;
+    for _ in 0..3 {
+        let t0 = Instant::now();
+        crate::linalg::x_wt(&mut dst, &x.data, &w.data, n, inp, out, crate::linalg::Mode::Replace);
+        best = best.min(t0.elapsed().as_secs_f64());
+    }
+    std::hint::black_box(&dst);
+    2.0 * (n * inp * out) as f64 / best / 1e9
 }
 
 fn ppo_throughput(
@@ -219,9 +262,9 @@ impl std::fmt::Display for BenchReport {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         writeln!(
             f,
-            "| threads | PPO samples/s | disc+GP samples/s | disc samples/s | actor b1 median µs | actor b1 p99 µs |"
+            "| threads | PPO samples/s | disc+GP samples/s | disc samples/s | actor b1 median µs | actor b1 p99 µs | GEMM GFLOP/s | PPO bound at GEMM rate |"
         )?;
-        writeln!(f, "|---|---|---|---|---|---|")?;
+        writeln!(f, "|---|---|---|---|---|---|---|---|")?;
         for (t, r) in &self.threads {
             let torch = |i: usize| match t.as_str() {
                 "1" => Some(TORCH[i].0),
@@ -234,7 +277,7 @@ impl std::fmt::Display for BenchReport {
             };
             writeln!(
                 f,
-                "| {t} | {:.0}{} | {:.0}{} | {:.0}{} | {:.1}{} | {:.1} |",
+                "| {t} | {:.0}{} | {:.0}{} | {:.0}{} | {:.1}{} | {:.1} | {:.1} | {:.0}{} |",
                 r.ppo_samples_per_s,
                 ratio(r.ppo_samples_per_s, 0, false),
                 r.disc_gp_samples_per_s,
@@ -243,7 +286,10 @@ impl std::fmt::Display for BenchReport {
                 ratio(r.disc_nogp_samples_per_s, 2, false),
                 r.actor_b1_median_us,
                 ratio(r.actor_b1_median_us, 3, true),
-                r.actor_b1_p99_us
+                r.actor_b1_p99_us,
+                r.gemm_gflops,
+                r.ppo_gemm_bound_samples_per_s,
+                ratio(r.ppo_gemm_bound_samples_per_s, 0, false)
             )?;
         }
         Ok(())
@@ -280,11 +326,17 @@ mod tests {
                 "disc_nogp_samples_per_s",
                 "actor_b1_median_us",
                 "actor_b1_p99_us",
+                "gemm_gflops",
+                "ppo_gemm_bound_samples_per_s",
             ] {
                 assert!(r[key].as_f64().is_some_and(|v| v > 0.0), "{t}/{key}: {r}");
             }
         }
         assert!(report.to_string().contains("× PyTorch"));
+        // 9 → [16, 8, 8] → 3 and 11 → [16, 8, 8] → 2: forward 144+128+64+24 and 176+128+64+16
+        // multiply-adds, twice for the weight gradients, once more without the first layer.
+        let flops = 2.0 * (2.0 * 360.0 + 216.0) + 2.0 * (2.0 * 384.0 + 208.0);
+        assert_eq!(json["threads"]["1"]["ppo_flops_per_sample"].as_f64(), Some(flops));
         assert!(run_sizes(&BenchArgs { threads: vec![0], json: false }, sizes).is_err());
     }
 }
