@@ -15,7 +15,6 @@ pub mod cli;
 pub mod config;
 pub mod data;
 pub mod env;
-pub mod io;
 pub mod observe;
 pub mod profile;
 pub mod rewards;

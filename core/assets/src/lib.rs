@@ -15,10 +15,6 @@ pub const REQUIRE_ENV: &str = "PHYSHSI_REQUIRE_ASSETS";
 /// Default data folder, relative to the working directory (the repository root).
 pub const DEFAULT_ASSETS: &str = "../shared";
 
-/// DejaVu Sans (permissive licence, `assets/fonts/` in the repository), embedded once for every
-/// PNG plot the project draws, so pictures render on machines without system fonts.
-pub static PLOT_FONT_TTF: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
-
 /// Why the shared data could not be used.
 #[derive(Debug, thiserror::Error)]
 pub enum AssetsError {

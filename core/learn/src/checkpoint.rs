@@ -89,9 +89,8 @@ impl Writer {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(|e| LearnError::io(dir, e))?;
         }
-        let tmp = path.with_extension(format!("tmp{}", std::process::id()));
-        std::fs::write(&tmp, &out).map_err(|e| LearnError::io(&tmp, e))?;
-        std::fs::rename(&tmp, path).map_err(|e| LearnError::io(path, e))
+        physhsi_files::write_atomic(path, &out)
+            .map_err(|e| LearnError::Checkpoint { path: path.to_path_buf(), message: e.message })
     }
 }
 

@@ -86,7 +86,7 @@ fn run_study(args: &StudyArgs) -> anyhow::Result<()> {
     study::write_csv(&args.out, &results)?;
     study::write_plot(&args.out.join("localization.png"), &results)?;
     let json = serde_json::to_string_pretty(&summary)?;
-    study::write_atomic(&args.out.join("summary.json"), json.as_bytes())?;
+    physhsi_files::write_atomic(&args.out.join("summary.json"), json.as_bytes())?;
     if args.json {
         println!("{json}");
     } else {

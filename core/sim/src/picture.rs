@@ -1,5 +1,5 @@
 //! Renders the collision model as a PNG: front and side orthographic views of every box, coloured
-//! by interaction group, with the ground line (`docs/collision_model.png`).
+//! by interaction group, with the ground line (`docs/collision_model.png`), written atomically.
 
 use crate::error::{Result, SimError};
 use crate::world::{ShapeInstance, ShapeKind};
@@ -44,46 +44,36 @@ fn colour(name: &str) -> RGBColor {
     }
 }
 
-fn plot_err(path: &Path, e: impl std::fmt::Display) -> SimError {
-    SimError::Plot { path: path.to_path_buf(), message: e.to_string() }
-}
-
 /// Draws `shapes` (from [`crate::World::collision_shapes`]) into a 1200 × 800 PNG at `path`:
 /// left the front view (y, z), right the side view (x, z). Hidden shapes are skipped.
 pub fn draw_collision_model(shapes: &[ShapeInstance], path: &Path, title: &str) -> Result<()> {
-    // Registering twice (several pictures in one process) is harmless: the last one wins.
-    plotters::style::register_font("sans-serif", FontStyle::Normal, physhsi_assets::PLOT_FONT_TTF)
-        .map_err(|_| plot_err(path, "invalid embedded font"))?;
-    let root = BitMapBackend::new(path, (1200, 800)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| plot_err(path, e))?;
-    let root = root.titled(title, ("sans-serif", 24)).map_err(|e| plot_err(path, e))?;
-    let panels = root.split_evenly((1, 2));
-    let views: [(&str, Projection); 2] = [("front view: y (m)", |p| -p.y), ("side view: x (m)", |p| p.x)];
-    for (area, (label, horizontal)) in panels.iter().zip(views) {
-        let mut chart = ChartBuilder::on(area)
-            .margin(15)
-            .x_label_area_size(40)
-            .y_label_area_size(50)
-            .build_cartesian_2d(-0.6f32..0.6f32, -0.05f32..1.45f32)
-            .map_err(|e| plot_err(path, e))?;
-        chart.configure_mesh().x_desc(label).y_desc("z (m)").draw().map_err(|e| plot_err(path, e))?;
-        chart
-            .draw_series(std::iter::once(PathElement::new(
+    physhsi_files::write_png(path, (1200, 800), |root| {
+        let root = root.titled(title, ("sans-serif", 24))?;
+        let panels = root.split_evenly((1, 2));
+        let views: [(&str, Projection); 2] = [("front view: y (m)", |p| -p.y), ("side view: x (m)", |p| p.x)];
+        for (area, (label, horizontal)) in panels.iter().zip(views) {
+            let mut chart = ChartBuilder::on(area)
+                .margin(15)
+                .x_label_area_size(40)
+                .y_label_area_size(50)
+                .build_cartesian_2d(-0.6f32..0.6f32, -0.05f32..1.45f32)?;
+            chart.configure_mesh().x_desc(label).y_desc("z (m)").draw()?;
+            chart.draw_series(std::iter::once(PathElement::new(
                 vec![(-0.6, 0.0), (0.6, 0.0)],
                 BLACK.stroke_width(2),
-            )))
-            .map_err(|e| plot_err(path, e))?;
-        for s in shapes.iter().filter(|s| s.enabled) {
-            let ShapeKind::Box { half_extents } = s.kind else { continue };
-            let style = colour(&s.name).stroke_width(2);
-            let lines = box_edges(s, &half_extents)
-                .into_iter()
-                .map(|(a, b)| PathElement::new(vec![(horizontal(&a), a.z), (horizontal(&b), b.z)], style));
-            chart.draw_series(lines).map_err(|e| plot_err(path, e))?;
+            )))?;
+            for s in shapes.iter().filter(|s| s.enabled) {
+                let ShapeKind::Box { half_extents } = s.kind else { continue };
+                let style = colour(&s.name).stroke_width(2);
+                let lines = box_edges(s, &half_extents).into_iter().map(|(a, b)| {
+                    PathElement::new(vec![(horizontal(&a), a.z), (horizontal(&b), b.z)], style)
+                });
+                chart.draw_series(lines)?;
+            }
         }
-    }
-    root.present().map_err(|e| plot_err(path, e))?;
-    Ok(())
+        Ok(())
+    })
+    .map_err(|e| SimError::Plot { path: e.path, message: e.message })
 }
 
 #[cfg(test)]

@@ -71,14 +71,14 @@ pub fn plot_run(run_dir: &Path, out: &Path) -> anyhow::Result<()> {
     if rows.is_empty() {
         bail!("{}: no iterations logged yet", log.display());
     }
-    super::png::write_png(out, (1500, 900), |root| {
+    Ok(physhsi_files::write_png(out, (1500, 900), |root| {
         let title = format!("learning curves: {}", run_dir.display());
         let root = root.titled(&title, ("sans-serif", 24)).map_err(|e| anyhow::anyhow!("{e}"))?;
         for (area, panel) in root.split_evenly((2, 3)).iter().zip(&PANELS) {
             draw_panel(area, panel, &rows)?;
         }
         Ok(())
-    })
+    })?)
 }
 
 fn draw_panel<DB: DrawingBackend>(

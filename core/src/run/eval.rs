@@ -303,11 +303,11 @@ pub fn evaluate(
         let title = format!("{task_name}: {} episodes, scenes {}", trajectories.len(), plan.scenes);
         super::trajectories::plot(&plan.out_dir.join("trajectories.png"), &title, &trajectories)?;
     }
-    crate::io::write_atomic(
+    physhsi_files::write_atomic(
         &plan.out_dir.join("eval.json"),
         serde_json::to_string_pretty(&report)?.as_bytes(),
     )?;
-    crate::io::write_atomic(&plan.out_dir.join("eval.md"), markdown(&report).as_bytes())?;
+    physhsi_files::write_atomic(&plan.out_dir.join("eval.md"), markdown(&report).as_bytes())?;
     Ok(report)
 }
 

@@ -3,7 +3,6 @@
 mod build;
 pub mod curves;
 pub mod eval;
-mod png;
 mod settings;
 pub mod train;
 pub mod trajectories;

@@ -76,7 +76,7 @@ pub fn train(
     if let Some(r) = &plan.record {
         r.start(&mut built.env, &settings)?;
     }
-    crate::io::write_atomic(&plan.out_dir.join("config.toml"), settings.to_toml().as_bytes())?;
+    physhsi_files::write_atomic(&plan.out_dir.join("config.toml"), settings.to_toml().as_bytes())?;
     let iterations = plan.iterations.unwrap_or(settings.learn.iterations);
     let mut runner = match &plan.resume {
         Some(ck) => {

@@ -39,7 +39,7 @@ pub fn plot(path: &Path, title: &str, trajectories: &[Trajectory]) -> anyhow::Re
         .fold(1.0f32, |m, (x, y)| m.max(x.abs()).max(y.abs()))
         .min(10.0)
         * 1.05;
-    super::png::write_png(path, (800, 800), |root| {
+    Ok(physhsi_files::write_png(path, (800, 800), |root| {
         let err = |e: DrawingAreaErrorKind<_>| anyhow::anyhow!("{e}");
         let mut chart = ChartBuilder::on(root)
             .caption(title, ("sans-serif", 22))
@@ -65,7 +65,7 @@ pub fn plot(path: &Path, title: &str, trajectories: &[Trajectory]) -> anyhow::Re
             .draw_series(std::iter::once(Rectangle::new([(-0.2, -0.2), (0.2, 0.2)], BLACK.stroke_width(2))))
             .map_err(err)?;
         Ok(())
-    })
+    })?)
 }
 
 #[cfg(test)]

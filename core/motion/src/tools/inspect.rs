@@ -109,13 +109,7 @@ impl Summary {
 /// Writes the inspection PNG: left, the pelvis (and object) path from above; right, the leg and
 /// waist joint angles over time.
 pub fn write_png(clip: &Clip, path: &Path) -> Result<(), String> {
-    let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
-    plotters::style::register_font("sans-serif", FontStyle::Normal, physhsi_assets::PLOT_FONT_TTF)
-        .map_err(|_| "cannot load the embedded font".to_owned())?;
-    let tmp = path.with_extension("png.tmp.png");
-    {
-        let root = BitMapBackend::new(&tmp, (1200, 500)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| err(&e))?;
+    physhsi_files::write_png(path, (1200, 500), |root| {
         let (left, right) = root.split_horizontally(500);
         let t = clip.frames();
         let mut xs: Vec<f32> = (0..t).map(|i| clip.root_pos[3 * i]).collect();
@@ -136,19 +130,16 @@ pub fn write_png(clip: &Clip, path: &Path) -> Result<(), String> {
             .margin(10)
             .x_label_area_size(35)
             .y_label_area_size(45)
-            .build_cartesian_2d(cx - half..cx + half, cy - half..cy + half)
-            .map_err(|e| err(&e))?;
-        top.configure_mesh().x_desc("x (m)").y_desc("y (m)").draw().map_err(|e| err(&e))?;
+            .build_cartesian_2d(cx - half..cx + half, cy - half..cy + half)?;
+        top.configure_mesh().x_desc("x (m)").y_desc("y (m)").draw()?;
         top.draw_series(LineSeries::new(
             (0..t).map(|i| (clip.root_pos[3 * i], clip.root_pos[3 * i + 1])),
             &BLUE,
-        ))
-        .map_err(|e| err(&e))?
+        ))?
         .label("pelvis")
         .legend(|(x, y)| PathElement::new([(x, y), (x + 15, y)], BLUE));
         if let Some(o) = &clip.object {
-            top.draw_series(LineSeries::new(o.pos.chunks_exact(3).map(|p| (p[0], p[1])), &RED))
-                .map_err(|e| err(&e))?
+            top.draw_series(LineSeries::new(o.pos.chunks_exact(3).map(|p| (p[0], p[1])), &RED))?
                 .label(format!("{:?}", o.kind))
                 .legend(|(x, y)| PathElement::new([(x, y), (x + 15, y)], RED));
         }
@@ -156,13 +147,8 @@ pub fn write_png(clip: &Clip, path: &Path) -> Result<(), String> {
             (clip.root_pos[0], clip.root_pos[1]),
             4,
             BLACK.filled(),
-        )))
-        .map_err(|e| err(&e))?;
-        top.configure_series_labels()
-            .border_style(BLACK)
-            .background_style(WHITE)
-            .draw()
-            .map_err(|e| err(&e))?;
+        )))?;
+        top.configure_series_labels().border_style(BLACK).background_style(WHITE).draw()?;
         let j = clip.num_joints();
         let shown = [0usize, 3, 4, 6, 9, 12, 14];
         let (lo, hi) = shown.iter().flat_map(|&k| (0..t).map(move |i| (i, k))).fold(
@@ -177,29 +163,22 @@ pub fn write_png(clip: &Clip, path: &Path) -> Result<(), String> {
             .margin(10)
             .x_label_area_size(35)
             .y_label_area_size(45)
-            .build_cartesian_2d(0.0..clip.duration().max(1e-3), (lo - 0.1)..(hi + 0.1))
-            .map_err(|e| err(&e))?;
-        curves.configure_mesh().x_desc("time (s)").y_desc("rad").draw().map_err(|e| err(&e))?;
+            .build_cartesian_2d(0.0..clip.duration().max(1e-3), (lo - 0.1)..(hi + 0.1))?;
+        curves.configure_mesh().x_desc("time (s)").y_desc("rad").draw()?;
         for (n, &k) in shown.iter().enumerate() {
             let color = Palette99::pick(n).to_rgba();
             curves
                 .draw_series(LineSeries::new(
                     (0..t).map(|i| (i as f32 / clip.fps, clip.joint_pos[i * j + k])),
                     color,
-                ))
-                .map_err(|e| err(&e))?
+                ))?
                 .label(clip.joint_names[k].trim_end_matches("_joint").to_owned())
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 15, y)], color));
         }
-        curves
-            .configure_series_labels()
-            .border_style(BLACK)
-            .background_style(WHITE)
-            .draw()
-            .map_err(|e| err(&e))?;
-        root.present().map_err(|e| err(&e))?;
-    }
-    std::fs::rename(&tmp, path).map_err(|e| err(&e))
+        curves.configure_series_labels().border_style(BLACK).background_style(WHITE).draw()?;
+        Ok(())
+    })
+    .map_err(|e| e.to_string())
 }
 
 #[cfg(test)]

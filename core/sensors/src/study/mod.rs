@@ -13,7 +13,7 @@
 mod output;
 mod trial;
 
-pub use output::{write_atomic, write_csv, write_plot};
+pub use output::{write_csv, write_plot};
 pub use trial::{StudySample, TrialResult, run_trial};
 
 use crate::odometry::OdometryNoise;

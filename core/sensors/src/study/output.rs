@@ -1,9 +1,7 @@
 //! Study outputs: CSV tables and the PNG figure (error against distance, switch distances).
 
 use super::{TrialResult, median};
-use anyhow::Context;
 use plotters::prelude::*;
-use std::io::Write;
 use std::path::Path;
 
 /// Width of the distance bins of the error curves (metres).
@@ -27,17 +25,8 @@ pub fn write_csv(dir: &Path, results: &[TrialResult]) -> anyhow::Result<()> {
             r.frames_rendered
         ));
     }
-    write_atomic(&dir.join("samples.csv"), samples.as_bytes())?;
-    write_atomic(&dir.join("trials.csv"), trials.as_bytes())
-}
-
-/// Writes `bytes` to `path` through `path.tmp` and a rename.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    let tmp = path.with_extension("tmp");
-    let mut f = std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
-    f.write_all(bytes).with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, path)
-        .with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
+    physhsi_files::write_atomic(&dir.join("samples.csv"), samples.as_bytes())?;
+    Ok(physhsi_files::write_atomic(&dir.join("trials.csv"), trials.as_bytes())?)
 }
 
 /// Median error per distance bin for the samples in the given states.
@@ -55,12 +44,7 @@ fn binned_medians(results: &[TrialResult], states: &[&str]) -> Vec<(f32, f32)> {
 /// (every sample as a dot, the per-bin median as a line), (b) the histogram of switch
 /// distances. Written through a temporary file renamed to `path`.
 pub fn write_plot(path: &Path, results: &[TrialResult]) -> anyhow::Result<()> {
-    plotters::style::register_font("sans-serif", FontStyle::Normal, physhsi_assets::PLOT_FONT_TTF)
-        .map_err(|_| anyhow::anyhow!("the embedded DejaVuSans.ttf could not be loaded"))?;
-    let tmp = path.with_extension("tmp.png");
-    {
-        let root = BitMapBackend::new(&tmp, (1200, 480)).into_drawing_area();
-        root.fill(&WHITE)?;
+    Ok(physhsi_files::write_png(path, (1200, 480), |root| {
         let (left, right) = root.split_horizontally(720);
         let max_d = results.iter().flat_map(|r| &r.samples).map(|s| s.distance_m).fold(1.0f32, f32::max);
         let max_e = results
@@ -119,8 +103,6 @@ pub fn write_plot(path: &Path, results: &[TrialResult]) -> anyhow::Result<()> {
             let x0 = i as f32 * bin;
             Rectangle::new([(x0, 0), (x0 + bin, c)], RGBColor(31, 119, 180).mix(0.7).filled())
         }))?;
-        root.present()?;
-    }
-    std::fs::rename(&tmp, path)
-        .with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
+        Ok(())
+    })?)
 }
