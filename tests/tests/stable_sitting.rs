@@ -23,7 +23,13 @@
 //! (0.48 m), convex hulls instead of boxes for the pelvis and thighs (74 % lifted). The release
 //! recorded these poses from a sitting policy that was actively balancing (stored joint
 //! velocities reach 6.6 rad/s); a pure PD hold of the stored angles is a stricter test than the
-//! release ever ran. This test is the acceptance check and is un-ignored when it passes.
+//! release ever ran. One lead, measured: the release collides every robot pair, we exclude
+//! hands and forearms vs legs (our hand boxes press 12–19 N into the thighs in the standing
+//! default pose); letting hands collide with the legs raises the share to 110/136 = 80.9 %
+//! (median drift 1.5 cm), so part of the failures is the upper body losing the support of the
+//! hands on the thighs. Doing that properly needs hand and thigh shapes that stay clear of each
+//! other when standing (convex hulls). This test is the acceptance check and is un-ignored when
+//! it passes.
 
 use physhsi_math::{Vec3, quat_from_xyzw};
 use physhsi_motion::rsi::StablePose;
