@@ -7,7 +7,7 @@ mod atomic;
 mod png;
 
 pub use atomic::write_atomic;
-pub use png::{Canvas, DrawError, PLOT_FONT_TTF, write_png};
+pub use png::{Canvas, DrawError, write_png};
 
 use std::path::PathBuf;
 

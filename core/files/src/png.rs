@@ -9,7 +9,7 @@ use std::path::Path;
 
 /// DejaVu Sans (permissive licence, `assets/fonts/` in the repository), embedded once for every
 /// PNG plot the project draws, so pictures render on machines without system fonts.
-pub static PLOT_FONT_TTF: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
+static PLOT_FONT_TTF: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
 
 /// The drawing area [`write_png`] hands to its drawing function (white, with the font
 /// registered as `"sans-serif"`).

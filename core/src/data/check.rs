@@ -3,7 +3,8 @@
 //! For every clip and `--phases` evenly spaced times, the simulator is started from the
 //! re-grounded reference state (what RSI does), the object is synthesized
 //! ([`physhsi_motion::objects::object_box`]: a thin seat for chair clips, the release's sofa box
-//! for lying clips; carried boxes and the loco far target are left out), and the PD targets are held at the reference joints for `--hold` s.
+//! for lying clips; carried boxes and the loco far target are left out), and the PD targets are
+//! held at the reference joints for `--hold` s.
 //! Reported per skill: pelvis drift (3-D, max over the hold), final pelvis height error, the
 //! fraction of holds that fell (pelvis below 0.3 m or a blow-up) and, for chair and bed clips,
 //! over the holds whose reference state has the pelvis on the object (*seated holds*: within

@@ -73,7 +73,7 @@ pub fn plot_run(run_dir: &Path, out: &Path) -> anyhow::Result<()> {
     }
     Ok(physhsi_files::write_png(out, (1500, 900), |root| {
         let title = format!("learning curves: {}", run_dir.display());
-        let root = root.titled(&title, ("sans-serif", 24)).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let root = root.titled(&title, ("sans-serif", 24))?;
         for (area, panel) in root.split_evenly((2, 3)).iter().zip(&PANELS) {
             draw_panel(area, panel, &rows)?;
         }
@@ -81,15 +81,11 @@ pub fn plot_run(run_dir: &Path, out: &Path) -> anyhow::Result<()> {
     })?)
 }
 
-fn draw_panel<DB: DrawingBackend>(
-    area: &DrawingArea<DB, plotters::coord::Shift>,
+fn draw_panel(
+    area: &physhsi_files::Canvas<'_>,
     panel: &Panel,
     rows: &[serde_json::Value],
-) -> anyhow::Result<()>
-where
-    DB::ErrorType: 'static,
-{
-    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow::anyhow!("{e}");
+) -> Result<(), physhsi_files::DrawError> {
     let data: Vec<Vec<(f64, f64)>> = panel.series.iter().map(|s| points(rows, s.key)).collect();
     let all = data.iter().flatten();
     let (x0, x1) = all.clone().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
@@ -104,29 +100,17 @@ where
         .margin(10)
         .x_label_area_size(35)
         .y_label_area_size(60)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc("env steps")
-        .x_label_formatter(&|x| format!("{:.2e}", x))
-        .draw()
-        .map_err(err)?;
+        .build_cartesian_2d(x0..x1, y0..y1)?;
+    chart.configure_mesh().x_desc("env steps").x_label_formatter(&|x| format!("{:.2e}", x)).draw()?;
     for (i, (series, pts)) in panel.series.iter().zip(data).enumerate() {
         let colour = Palette99::pick(i).to_rgba();
         chart
-            .draw_series(LineSeries::new(pts, colour.stroke_width(2)))
-            .map_err(err)?
+            .draw_series(LineSeries::new(pts, colour.stroke_width(2)))?
             .label(series.label)
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 15, y)], colour));
     }
     if panel.series.len() > 1 {
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(err)?;
+        chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw()?;
     }
     Ok(())
 }

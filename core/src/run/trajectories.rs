@@ -40,30 +40,24 @@ pub fn plot(path: &Path, title: &str, trajectories: &[Trajectory]) -> anyhow::Re
         .min(10.0)
         * 1.05;
     Ok(physhsi_files::write_png(path, (800, 800), |root| {
-        let err = |e: DrawingAreaErrorKind<_>| anyhow::anyhow!("{e}");
         let mut chart = ChartBuilder::on(root)
             .caption(title, ("sans-serif", 22))
             .margin(15)
             .x_label_area_size(40)
             .y_label_area_size(50)
-            .build_cartesian_2d(-extent..extent, -extent..extent)
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc("x along the object's heading (m)")
-            .y_desc("y (m)")
-            .draw()
-            .map_err(err)?;
+            .build_cartesian_2d(-extent..extent, -extent..extent)?;
+        chart.configure_mesh().x_desc("x along the object's heading (m)").y_desc("y (m)").draw()?;
         for t in trajectories {
             let colour = if t.success { GREEN.mix(0.6) } else { RED.mix(0.6) };
-            chart.draw_series(LineSeries::new(t.points.iter().copied(), colour)).map_err(err)?;
+            chart.draw_series(LineSeries::new(t.points.iter().copied(), colour))?;
             if let Some(&start) = t.points.first() {
-                chart.draw_series(std::iter::once(Circle::new(start, 3, colour.filled()))).map_err(err)?;
+                chart.draw_series(std::iter::once(Circle::new(start, 3, colour.filled())))?;
             }
         }
-        chart
-            .draw_series(std::iter::once(Rectangle::new([(-0.2, -0.2), (0.2, 0.2)], BLACK.stroke_width(2))))
-            .map_err(err)?;
+        chart.draw_series(std::iter::once(Rectangle::new(
+            [(-0.2, -0.2), (0.2, 0.2)],
+            BLACK.stroke_width(2),
+        )))?;
         Ok(())
     })?)
 }
