@@ -1,16 +1,18 @@
 //! Issue 5 item 8, the CI smoke run of sit_down: a small training run (16 envs × 20 iterations)
 //! through the public API, then: every logged reward term is finite, the style reward is defined,
-//! a reloaded checkpoint gives identical actions, and the evaluation runs and writes its report.
+//! the trained policy, its reloaded checkpoint and its exported inference policy give identical
+//! actions (issue 7, F9), and the evaluation runs and writes its report.
 
 use physhsi_core::Profile;
 use physhsi_core::config::parse_set;
 use physhsi_core::env::audit::{SCHEMA_NAME, StepAudit};
 use physhsi_core::learn::env::VecEnv;
+use physhsi_core::learn::inference::InferencePolicy;
 use physhsi_core::learn::resume::Checkpoint;
 use physhsi_core::record::{RecordingReader, topics};
 use physhsi_core::run::eval::{EvalPlan, evaluate};
-use physhsi_core::run::train::{RecordPlan, TrainPlan, latest_checkpoint, train};
-use physhsi_core::run::{RunSettings, build_task};
+use physhsi_core::run::train::{POLICY_FILE, RecordPlan, TrainPlan, latest_checkpoint, train};
+use physhsi_core::run::{RunSettings, Trainer, build_task};
 use physhsi_core::task::{SceneSet, Task};
 use physhsi_task_sit_down::SitDown;
 
@@ -60,17 +62,34 @@ fn sit_down_trains_reloads_and_evaluates() {
         assert!(style.is_finite() && style >= 0.0, "style reward {style}");
     }
 
-    // A reloaded checkpoint gives bit-identical actions on the same observations.
-    let ck_path = latest_checkpoint(dir.path()).expect("a checkpoint");
-    let a = Checkpoint::load(&ck_path).unwrap();
-    let b = Checkpoint::load(&ck_path).unwrap();
+    // The policy in memory after training, its checkpoint reloaded from disk and the
+    // inference-only export give bit-identical actions on the same observations.
     let mut settings = small(&[]);
-    let mut built = build_task(&SitDown, &mut settings, &assets).unwrap();
-    let obs = built.env.reset(9).unwrap();
-    let act_a = a.learner.ac.act_deterministic(&obs.actor).unwrap();
-    let act_b = b.learner.ac.act_deterministic(&obs.actor).unwrap();
-    assert_eq!(act_a.data, act_b.data);
-    assert!(act_a.data.iter().all(|v| v.is_finite()));
+    let built = build_task(&SitDown, &mut settings, &assets).unwrap();
+    let mem_dir = tempfile::tempdir().unwrap();
+    let mut trainer =
+        Trainer::new(settings.learn.clone(), built.env, built.expert, Some(mem_dir.path().to_path_buf())).unwrap();
+    trainer.train_until(3, None).unwrap();
+    let in_memory = trainer.inference_policy();
+    let reloaded = Checkpoint::load(&mem_dir.path().join("model_3.ckpt")).unwrap().inference_policy();
+    let export_path = mem_dir.path().join("exported.bin");
+    in_memory.save(&export_path).unwrap();
+    let exported = InferencePolicy::load(&export_path).unwrap();
+    let obs = trainer.env_mut().reset(9).unwrap();
+    let act = in_memory.act(&obs.actor).unwrap();
+    assert!(act.data.iter().all(|v| v.is_finite()));
+    assert_eq!(reloaded.act(&obs.actor).unwrap().data, act.data, "checkpoint round trip changed the policy");
+    assert_eq!(exported.act(&obs.actor).unwrap().data, act.data, "policy export changed the policy");
+    // The untrained policy acts differently: the comparison above can fail.
+    let mut settings = small(&["learn.seed=99"]);
+    let fresh = build_task(&SitDown, &mut settings, &assets).unwrap();
+    let other = Trainer::new(settings.learn.clone(), fresh.env, fresh.expert, None).unwrap().inference_policy();
+    assert_ne!(other.act(&obs.actor).unwrap().data, act.data);
+    // The training run wrote its inference policy too.
+    let ck_path = latest_checkpoint(dir.path()).expect("a checkpoint");
+    let final_policy = InferencePolicy::load(&dir.path().join(POLICY_FILE)).unwrap();
+    let from_ck = InferencePolicy::load(&ck_path).unwrap();
+    assert_eq!(final_policy.act(&obs.actor).unwrap().data, from_ck.act(&obs.actor).unwrap().data);
 
     // The evaluation protocol runs and writes its reports.
     let overrides = SitDown.evaluation_overrides(SceneSet::Full);
@@ -86,7 +105,8 @@ fn sit_down_trains_reloads_and_evaluates() {
     let settings = small(&eval_sets);
     let report = evaluate(&SitDown, "sit_down", settings, &assets, &eval_plan).unwrap();
     assert_eq!(report.success_rate_per_seed.len(), 2);
-    assert!((0.0..=1.0).contains(&report.success_rate_mean));
+    let mean = report.success_rate_per_seed.iter().sum::<f32>() / 2.0;
+    assert!((report.success_rate_mean - mean).abs() < 1e-6, "mean {} of {:?}", report.success_rate_mean, report.success_rate_per_seed);
     assert_eq!(report.end_reasons.values().sum::<usize>(), 8);
     assert!(report.naturalness.disc_feature_nn_distance.is_some_and(f32::is_finite));
     let json: serde_json::Value =

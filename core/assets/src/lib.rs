@@ -6,6 +6,10 @@
 //! gives tests one rule for missing data: print a notice and skip, unless
 //! `PHYSHSI_REQUIRE_ASSETS=1` (set by `.ci/run`), in which case the test fails.
 
+mod check;
+
+pub use check::{Expected, SKILL_CONFIGS, STABLE_POSES};
+
 use std::path::{Path, PathBuf};
 
 /// Environment variable naming the shared data folder.

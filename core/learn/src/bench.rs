@@ -8,6 +8,10 @@
 //!   windows (forward, BCE, backward, penalty, Adam); `disc_*_samples_per_s` = 8192 × updates /
 //!   wall time, with and without the gradient penalty.
 //! * Actor batch-1 inference latency (median and p99 of single-observation forward passes).
+//! * Off-policy: one update of the off-policy learner — a critic step of two C51 critics
+//!   (101 atoms) with their targets and the target actor, then an actor step — at batch 1024,
+//!   obs 615 / critic obs 700, 29 actions, critics [512, 256, 128], actor [256, 128]: the
+//!   spec's cost-table row (PyTorch 2.15 CPU, 2 threads: 157 ms, not run side by side).
 //! * The ceiling: the rate of the learner's own matrix product (`x·Wᵀ` on faer, blocked as in
 //!   every layer) on the PPO minibatch's largest layer (24,576 × 615 → 512), and the PPO rate it
 //!   would allow if every floating-point operation of the update's network passes ran at it
@@ -64,6 +68,8 @@ pub struct ThreadReport {
     /// `gemm_gflops / ppo_flops_per_sample`: the PPO throughput if the whole update ran at the
     /// matrix product's rate.
     pub ppo_gemm_bound_samples_per_s: f64,
+    /// One off-policy update (critic step + actor step) at the spec's sizes, milliseconds.
+    pub off_policy_update_ms: f64,
 }
 
 /// The whole report: `{"threads": {"1": {…}, "2": {…}}}`.
@@ -86,6 +92,8 @@ pub(crate) struct Sizes {
     disc_updates: usize,
     latency_reps: usize,
     hidden: [usize; 3],
+    off_policy_batch: usize,
+    off_policy_updates: usize,
 }
 
 impl Sizes {
@@ -101,8 +109,14 @@ impl Sizes {
         disc_updates: 20,
         latency_reps: 5000,
         hidden: [512, 256, 256],
+        off_policy_batch: 1024,
+        off_policy_updates: 6,
     };
 }
+
+/// PyTorch 2.15 CPU, 2 threads: one off-policy update at the bench's sizes (spec
+/// `learning_at_small_scale.md`, cost table), milliseconds.
+const TORCH_OFF_POLICY_MS_2T: f64 = 157.0;
 
 /// PyTorch 2.15 CPU figures for (1, 2) threads from the issue: PPO, disc with penalty, disc
 /// without (midpoint of the stated range), actor batch-1 median (µs).
@@ -156,7 +170,9 @@ fn measure(s: Sizes) -> Result<ThreadReport, LearnError> {
     let gemm_gflops = gemm_rate(minibatch, s.actor_in, s.hidden[0], &mut rng);
     let ppo_flops_per_sample =
         mlp_train_flops(s.actor_in, &s.hidden, s.actions) + mlp_train_flops(s.critic_in, &s.hidden, 2);
+    let off_policy_update_ms = off_policy_update(s, &mut rng)?;
     Ok(ThreadReport {
+        off_policy_update_ms,
         ppo_samples_per_s,
         disc_gp_samples_per_s: gp,
         disc_nogp_samples_per_s: nogp,
@@ -217,11 +233,41 @@ fn ppo_throughput(
         returns: random_matrix(rng, n, 2),
         advantages: (0..n).map(|_| rng.random_range(-1.0f32..1.0)).collect(),
         amp: None,
+        amp_valid: Vec::new(),
     };
     let mut learner = Learner::new(cfg, ac, None);
     let t0 = Instant::now();
     learner.update(cfg, &batch, None, None, rng)?;
     Ok((n * cfg.ppo.epochs) as f64 / t0.elapsed().as_secs_f64())
+}
+
+/// Milliseconds per off-policy update (critic step, then actor step) on random data.
+fn off_policy_update(s: Sizes, rng: &mut ChaCha8Rng) -> Result<f64, LearnError> {
+    use crate::offpolicy::{Batch, CriticHead, OffPolicyConfig, OffPolicyLearner};
+    let cfg = OffPolicyConfig {
+        actor_hidden: vec![s.hidden[1], s.hidden[2] / 2],
+        critic_hidden: vec![s.hidden[0], s.hidden[1], s.hidden[2] / 2],
+        head: CriticHead::Distributional { atoms: 101, v_min: -10.0, v_max: 40.0 },
+        ..OffPolicyConfig::default()
+    };
+    let mut learner = OffPolicyLearner::new(&cfg, s.actor_in, s.critic_in, s.actions, None, (0.0, 0.0), rng);
+    let b = s.off_policy_batch;
+    let batch = Batch {
+        actor_obs: random_matrix(rng, b, s.actor_in),
+        critic_obs: random_matrix(rng, b, s.critic_in),
+        actions: random_matrix(rng, b, s.actions),
+        returns: (0..b).map(|_| rng.random_range(0.0f32..1.0)).collect(),
+        discounts: vec![0.97; b],
+        next_actor_obs: random_matrix(rng, b, s.actor_in),
+        next_critic_obs: random_matrix(rng, b, s.critic_in),
+    };
+    learner.critic_step(&cfg, &batch, rng)?;
+    let t0 = Instant::now();
+    for _ in 0..s.off_policy_updates {
+        learner.critic_step(&cfg, &batch, rng)?;
+        learner.actor_step(&cfg, &batch)?;
+    }
+    Ok(t0.elapsed().as_secs_f64() * 1e3 / s.off_policy_updates as f64)
 }
 
 fn disc_throughput(amp: &AmpConfig, s: Sizes, w_gp: f32, rng: &mut ChaCha8Rng) -> Result<f64, LearnError> {
@@ -262,9 +308,9 @@ impl std::fmt::Display for BenchReport {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         writeln!(
             f,
-            "| threads | PPO samples/s | disc+GP samples/s | disc samples/s | actor b1 median µs | actor b1 p99 µs | GEMM GFLOP/s | PPO bound at GEMM rate |"
+            "| threads | PPO samples/s | disc+GP samples/s | disc samples/s | actor b1 median µs | actor b1 p99 µs | GEMM GFLOP/s | PPO bound at GEMM rate | off-policy update ms |"
         )?;
-        writeln!(f, "|---|---|---|---|---|---|---|---|")?;
+        writeln!(f, "|---|---|---|---|---|---|---|---|---|")?;
         for (t, r) in &self.threads {
             let torch = |i: usize| match t.as_str() {
                 "1" => Some(TORCH[i].0),
@@ -275,9 +321,13 @@ impl std::fmt::Display for BenchReport {
                 Some(b) => format!(" ({:.2}× PyTorch)", if inverse { b / v } else { v / b }),
                 None => String::new(),
             };
+            let off = match t.as_str() {
+                "2" => format!(" ({:.2}× PyTorch)", TORCH_OFF_POLICY_MS_2T / r.off_policy_update_ms),
+                _ => String::new(),
+            };
             writeln!(
                 f,
-                "| {t} | {:.0}{} | {:.0}{} | {:.0}{} | {:.1}{} | {:.1} | {:.1} | {:.0}{} |",
+                "| {t} | {:.0}{} | {:.0}{} | {:.0}{} | {:.1}{} | {:.1} | {:.1} | {:.0}{} | {:.1}{off} |",
                 r.ppo_samples_per_s,
                 ratio(r.ppo_samples_per_s, 0, false),
                 r.disc_gp_samples_per_s,
@@ -289,7 +339,8 @@ impl std::fmt::Display for BenchReport {
                 r.actor_b1_p99_us,
                 r.gemm_gflops,
                 r.ppo_gemm_bound_samples_per_s,
-                ratio(r.ppo_gemm_bound_samples_per_s, 0, false)
+                ratio(r.ppo_gemm_bound_samples_per_s, 0, false),
+                r.off_policy_update_ms
             )?;
         }
         Ok(())
@@ -314,6 +365,8 @@ mod tests {
             disc_updates: 2,
             latency_reps: 20,
             hidden: [16, 8, 8],
+            off_policy_batch: 8,
+            off_policy_updates: 2,
         };
         let args = BenchArgs { threads: vec![1, 2], json: true };
         let report = run_sizes(&args, sizes).unwrap();
@@ -328,6 +381,7 @@ mod tests {
                 "actor_b1_p99_us",
                 "gemm_gflops",
                 "ppo_gemm_bound_samples_per_s",
+                "off_policy_update_ms",
             ] {
                 assert!(r[key].as_f64().is_some_and(|v| v > 0.0), "{t}/{key}: {r}");
             }

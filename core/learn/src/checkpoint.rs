@@ -14,7 +14,7 @@ use crate::linalg::Matrix;
 /// File magic.
 const MAGIC: &[u8; 8] = b"PHSHLRN\0";
 /// Current format version; older or newer versions are rejected with a clear error.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 const HEADER: usize = 8 + 4 + 8 + 8;
 
 /// FNV-1a 64-bit hash (corruption check, not a cryptographic signature).

@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 use crate::activation::Activation;
 use crate::error::LearnError;
 use crate::losses::DiscObjective;
+pub use crate::offpolicy::OffPolicyConfig;
 
 pub use physhsi_profile::Profile;
 
@@ -23,6 +24,8 @@ pub struct LearnConfig {
     pub profile: Profile,
     /// Run seed: fixes networks, sampling, minibatches and the env streams.
     pub seed: u64,
+    /// The learner: on-policy PPO (paper, release) or the off-policy actor-critic.
+    pub algorithm: Algorithm,
     /// Rollout steps per env per iteration (100).
     pub steps_per_env: usize,
     /// Iterations to train.
@@ -39,6 +42,19 @@ pub struct LearnConfig {
     pub amp: AmpConfig,
     /// Reward composition and weights.
     pub reward: RewardConfig,
+    /// The off-policy learner (`algorithm = "off_policy"`).
+    pub off_policy: OffPolicyConfig,
+}
+
+/// Which learner trains the policy.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Algorithm {
+    /// PPO with the discriminator in its minibatch loop (paper, release).
+    Ppo,
+    /// Off-policy AMP: replay buffer, twin (optionally distributional) critics, deterministic
+    /// squashed actor ([`crate::offpolicy`]).
+    OffPolicy,
 }
 
 /// Single or dual value function.
@@ -165,12 +181,22 @@ pub struct AmpConfig {
     /// Layers after the first start at U(−s, s) weights and zero bias (release: s = 1.0);
     /// `None` for PyTorch's default everywhere.
     pub later_layer_init: Option<f32>,
-    /// Policy-window replay buffer capacity, 0 = off (release).
+    /// Policy-window replay buffer capacity, 0 = off (release). When on, the discriminator's
+    /// policy samples are drawn from the last `replay_capacity` windows (this rollout's included)
+    /// instead of the current rollout alone (IsaacGymEnvs AMP: 1 M, ProtoMotions: 200 k).
     pub replay_capacity: usize,
     /// Shared with PPO (release) or its own optimizer.
     pub optimizer: DiscOptimizer,
-    /// Learning rate when `optimizer = "own"`.
+    /// Learning rate when `optimizer = "own"` (IsaacGymEnvs 5e-5, ProtoMotions and legged_lab
+    /// 1e-4).
     pub learning_rate: f32,
+    /// `optimizer = "own"`: discriminator steps per iteration, run after the policy update.
+    pub updates_per_iteration: usize,
+    /// `optimizer = "own"`: policy and reference windows per discriminator step.
+    pub batch_size: usize,
+    /// Weight of the logit regularization `‖w_out‖²` on the output layer's weights
+    /// (IsaacGymEnvs 0.05; 0 in the release).
+    pub logit_reg: f32,
     /// L2 weight decay of the trunk (1e-3, release).
     pub weight_decay_trunk: f32,
     /// L2 weight decay of the output layer (0.1, release).
@@ -265,6 +291,12 @@ pub struct RewardConfig {
     pub dt_scaled_weights: bool,
     /// Style weight w_S (paper) or `c` (release) over iterations.
     pub style: StyleSchedule,
+    /// Clip the env channel `r_E` at 0 (legged_gym's `only_positive_rewards`, "avoids early
+    /// termination problems"; off in the paper and the release).
+    pub only_positive: bool,
+    /// Added to the env channel on a step that ends the episode by a termination (not a
+    /// truncation), in per-step reward units (legged_lab −50 on its scale; 0 in the release).
+    pub termination_penalty: f32,
     /// Per-term weights by term name; every term the env declares needs one.
     pub weights: BTreeMap<String, f32>,
 }
@@ -272,14 +304,17 @@ pub struct RewardConfig {
 impl LearnConfig {
     /// The defaults of a profile.
     ///
-    /// Paper style-weight ramp: 0.1 → 0.3 over iterations 0–10 000. The paper gives only the
-    /// final 0.3 and "small early, gradually increased"; the start value and the ramp length
-    /// are our choice. Official: constant 0.3 (task configs use 0.25–0.35).
+    /// Style weight: constant 0.3 in both (the paper's w_S; the release's `amp_coef` is 0.3 in
+    /// general and a task may override it, e.g. sitdown 0.35). The paper's "small w_S early,
+    /// gradually increased" gives no schedule; a ramp from 0.1 measured on sit_down left every
+    /// step alive worth less than ending the episode (issue 7, F2), so a ramp is opt-in
+    /// (`reward.style.kind = "ramp"`).
     pub fn for_profile(profile: Profile) -> Self {
         let paper = profile == Profile::Paper;
         Self {
             profile,
             seed: 1,
+            algorithm: Algorithm::Ppo,
             steps_per_env: 100,
             iterations: 50_000,
             save_every: 500,
@@ -288,7 +323,11 @@ impl LearnConfig {
                 critic_hidden: vec![512, 256, 256],
                 activation: Activation::Elu,
                 critic: if paper { CriticKind::Dual } else { CriticKind::Single },
-                init_std: 1.0,
+                // Release 1.0. The paper gives none; at 1.0 the torque-limit term alone costs
+                // ≈ 0.35 per step and a standing policy with the discriminator at chance loses
+                // 0.21 per step (dying is optimal, issue 7, F2); at 0.5 it earns +0.10
+                // (measured, `tests/tests/reward_at_chance.rs`).
+                init_std: if paper { 0.5 } else { 1.0 },
                 normalize_obs: false,
             },
             ppo: PpoConfig {
@@ -315,10 +354,16 @@ impl LearnConfig {
                 grad_penalty: if paper { 1.0 } else { 0.5 },
                 hidden: if paper { vec![512, 256, 256] } else { vec![512, 256] },
                 activation: Activation::Relu,
-                later_layer_init: Some(1.0),
+                // The release's U(−1, 1) on its [512, 256] net gives logits of order 10; on the
+                // paper's deeper [512, 256, 256] it gives ≈ 10² (issue 7, F6), so the paper
+                // profile starts from PyTorch's default everywhere.
+                later_layer_init: if paper { None } else { Some(1.0) },
                 replay_capacity: 0,
                 optimizer: DiscOptimizer::Shared,
                 learning_rate: 1e-4,
+                updates_per_iteration: 20,
+                batch_size: 4096,
+                logit_reg: 0.0,
                 weight_decay_trunk: 1e-3,
                 weight_decay_head: 0.1,
             },
@@ -327,13 +372,12 @@ impl LearnConfig {
                 task_weight: 0.7,
                 regularization_weight: 0.7,
                 dt_scaled_weights: true,
-                style: if paper {
-                    StyleSchedule::Ramp { start: 0.1, end: 0.3, from: 0, to: 10_000 }
-                } else {
-                    StyleSchedule::Constant { value: 0.3 }
-                },
+                style: StyleSchedule::Constant { value: 0.3 },
+                only_positive: false,
+                termination_penalty: 0.0,
                 weights: BTreeMap::new(),
             },
+            off_policy: OffPolicyConfig::default(),
         }
     }
 
@@ -409,10 +453,27 @@ impl LearnConfig {
                 "the release composition always scales weights by dt; use composition = \"paper\" for literal weights",
             ));
         }
-        if self.amp.grad_penalty < 0.0 {
-            return Err(LearnError::config("amp.grad_penalty", self.amp.grad_penalty, "expected ≥ 0"));
+        let a = &self.amp;
+        if a.grad_penalty < 0.0 {
+            return Err(LearnError::config("amp.grad_penalty", a.grad_penalty, "expected ≥ 0"));
         }
-        Ok(())
+        if !(a.logit_reg >= 0.0 && a.logit_reg.is_finite()) {
+            return Err(LearnError::config("amp.logit_reg", a.logit_reg, "expected a finite number ≥ 0"));
+        }
+        if a.optimizer == DiscOptimizer::Own || self.algorithm == Algorithm::OffPolicy {
+            pos("amp.learning_rate", a.learning_rate)?;
+            if a.batch_size == 0 {
+                return Err(LearnError::config("amp.batch_size", 0, "expected at least 1"));
+            }
+        }
+        if !self.reward.termination_penalty.is_finite() {
+            return Err(LearnError::config(
+                "reward.termination_penalty",
+                self.reward.termination_penalty,
+                "expected a finite number",
+            ));
+        }
+        self.off_policy.validate()
     }
 }
 

@@ -84,6 +84,38 @@ pub struct EnvSpec {
     pub info_names: Vec<String>,
     /// Policy step in seconds (0.02 at 50 Hz); the release's composition multiplies weights by it.
     pub dt: f32,
+    /// Per action dimension, the `[low, high]` range that reaches every admissible target (for a
+    /// joint-position action: the soft joint range in action units); `None` when unbounded.
+    /// Learners with squashed (bounded) policies map their output onto it; PPO's Gaussian policy
+    /// ignores it, as released.
+    #[serde(default)]
+    pub action_bounds: Option<Vec<[f32; 2]>>,
+}
+
+/// How one episode ended: reported by [`VecEnv::step`] for every env whose episode ended.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeSummary {
+    /// Env index.
+    pub env: usize,
+    /// Length in steps.
+    pub steps: u32,
+    /// The task's success test on the final state (`None`: the task has none).
+    pub success: Option<bool>,
+    /// The episode started from a reference (motion-clip) state rather than the default start.
+    pub reference_start: bool,
+    /// Why it ended (`time_out`, `blow_up` or the task's termination reason).
+    pub reason: String,
+}
+
+/// Observations of the final state of an env whose episode ended in a step (before its reset).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TerminalObs {
+    /// Env index.
+    pub env: usize,
+    /// Actor observation of the final state.
+    pub actor: Vec<f32>,
+    /// Critic observation of the final state.
+    pub critic: Vec<f32>,
 }
 
 /// Observations of all environments.
@@ -104,13 +136,23 @@ pub struct StepOut {
     pub rewards: Matrix,
     /// Episode ended (termination or time-out) at this step.
     pub dones: Vec<bool>,
-    /// Episode ended by the time limit (the learner bootstraps the value there).
+    /// Episode was truncated rather than terminated — by the time limit, or by a physics
+    /// blow-up (whose garbage state must not count as a failure the policy caused); the learner
+    /// bootstraps the value there.
     pub timeouts: Vec<bool>,
-    /// Critic observations of the final state of envs that ended, `(env index, obs)`.
-    pub terminal_critic_obs: Vec<(usize, Vec<f32>)>,
+    /// Observations of the final state of envs that ended (time-out bootstrapping, L2C2,
+    /// off-policy targets). For a blow-up, the last valid state's observations.
+    pub terminal_obs: Vec<TerminalObs>,
     /// AMP window ending with the state this step reached (pre-reset for ended envs),
     /// `N × amp_dim`; `None` when the env has no AMP observation.
     pub amp: Option<Matrix>,
+    /// Per env: whether its AMP window shows the policy's own behaviour — every frame from the
+    /// current episode, none from a blown-up state. An invalid window is kept out of
+    /// discriminator training and earns the style reward of an undecided discriminator.
+    /// Empty when the env has no AMP observation.
+    pub amp_valid: Vec<bool>,
+    /// The episodes that ended in this step.
+    pub episodes: Vec<EpisodeSummary>,
     /// Per-env info scalars, `N × info_names.len()` (e.g. success 0/1).
     pub info: Matrix,
 }
@@ -145,6 +187,12 @@ pub trait VecEnv {
     fn save_state(&self) -> Result<Vec<u8>, EnvError>;
     /// Restores a state written by [`VecEnv::save_state`].
     fn load_state(&mut self, bytes: &[u8]) -> Result<(), EnvError>;
+    /// The share of its step work since the last call that went into physics (the rest being
+    /// observations, rewards and resets), for the training time split; `None` when the env
+    /// does not measure it (its whole step then counts as simulation).
+    fn take_physics_share(&mut self) -> Option<f64> {
+        None
+    }
 }
 
 /// Source of reference (expert) AMP windows, e.g. the motion library.

@@ -6,6 +6,8 @@
 //! * [`losses`]: PPO, value, L2C2 and discriminator losses with their output gradients;
 //! * [`policy`]: Gaussian actor with a single or dual critic; [`discriminator`]: AMP
 //!   discriminator, style reward, replay buffer; [`gae`]; [`reward`]: reward composition;
+//! * [`offpolicy`]: the off-policy AMP learner (replay, twin critics, squashed actor);
+//!   [`inference`]: the inference-only policy both learners export;
 //! * [`env`]: the [`env::VecEnv`] trait tasks implement, [`config`]: TOML configuration with
 //!   paper and official profiles.
 //!
@@ -20,11 +22,13 @@ pub mod discriminator;
 pub mod env;
 pub mod error;
 pub mod gae;
+pub mod inference;
 pub mod linalg;
 pub mod logger;
 pub mod losses;
 pub mod mlp;
 pub mod normalizer;
+pub mod offpolicy;
 pub mod penalty;
 pub mod policy;
 pub mod ppo;
@@ -38,8 +42,11 @@ mod gradcheck;
 
 pub use config::{LearnConfig, Profile};
 pub use env::{
-    EnvError, EnvSpec, ExpertSource, ObsSchema, Observations, RewardGroup, RewardTerm, StepOut, VecEnv,
+    EnvError, EnvSpec, EpisodeSummary, ExpertSource, ObsSchema, Observations, RewardGroup, RewardTerm, StepOut,
+    TerminalObs, VecEnv,
 };
+pub use inference::InferencePolicy;
+pub use offpolicy::OffPolicyRunner;
 pub use error::LearnError;
 pub use linalg::Matrix;
 pub use logger::IterationLog;

@@ -19,10 +19,8 @@ pub struct IterationLog {
     pub env_steps: u64,
     /// Env steps per second in this iteration (rollout + update wall time).
     pub env_steps_per_s: f64,
-    /// Share of the iteration's wall time spent in `VecEnv::step`.
-    pub sim_share: f64,
-    /// Share spent in the learner (inference during rollouts, GAE, update).
-    pub learn_share: f64,
+    /// Where the iteration's wall time went.
+    pub time_split: TimeSplit,
     /// Style weight (w_S or c) used in this iteration.
     pub style_weight: f64,
     /// Mean total per-step reward.
@@ -37,6 +35,14 @@ pub struct IterationLog {
     pub episode_length: f64,
     /// Episodes that ended in this iteration.
     pub episodes: u64,
+    /// Of the episodes that ended in this iteration and began at the default start (not a
+    /// reference state), the share whose final state passed the task's success test — the
+    /// evaluation protocol's measure; `None` when none ended or the task has no test.
+    pub success_rate: Option<f64>,
+    /// How many episodes that rate is over.
+    pub success_episodes: u64,
+    /// Episodes truncated by a physics blow-up in this iteration.
+    pub blowups: u64,
     /// Mean unweighted value of every reward term.
     pub reward_terms: BTreeMap<String, f64>,
     /// Mean of every env info scalar (success, failure, …).
@@ -51,23 +57,25 @@ pub struct IterationLog {
     pub disc_loss: f64,
     /// Gradient penalty.
     pub grad_penalty: f64,
-    /// PPO surrogate loss.
-    pub surrogate_loss: f64,
-    /// Value loss.
+    /// Policy loss: PPO's clipped surrogate; off-policy, the actor's `−mean Q(s, π(o))`.
+    pub policy_loss: f64,
+    /// Value loss: PPO's (clipped) value loss; off-policy, the critics' TD loss.
     pub value_loss: f64,
-    /// Policy entropy.
+    /// Off-policy: mean Q of the first critic on its batches (NaN for PPO).
+    pub q_mean: f64,
+    /// Policy entropy (PPO; NaN off-policy).
     pub entropy: f64,
     /// L2C2 policy term.
     pub l2c2_policy: f64,
     /// L2C2 value term.
     pub l2c2_value: f64,
-    /// Mean KL between rollout and updated policy.
+    /// Mean KL between rollout and updated policy (PPO; NaN off-policy).
     pub kl: f64,
-    /// Learning rate after the update.
+    /// Learning rate after the update (off-policy: the actor's).
     pub learning_rate: f64,
-    /// Mean action standard deviation.
+    /// Mean action standard deviation (off-policy: the per-env exploration σ, squashed units).
     pub action_std: f64,
-    /// Mean gradient norm before clipping.
+    /// Mean gradient norm before clipping (PPO; NaN off-policy).
     pub grad_norm: f64,
     /// Non-finite values received from the env (replaced by 0) in this iteration.
     pub nonfinite_env_values: u64,
@@ -76,6 +84,24 @@ pub struct IterationLog {
 }
 
 impl IterationLog {
+    /// One rounded line for the console log.
+    pub fn summary(&self) -> String {
+        let success = self
+            .success_rate
+            .map_or("–".to_string(), |r| format!("{:.1} % of {}", 100.0 * r, self.success_episodes));
+        format!(
+            "iteration {}: {:.2} M env steps, reward {:.4} (style {:.3}), episode return {:.2}, length {:.1}, success {success}, disc accuracy {:.2}, {:.0} steps/s",
+            self.iteration,
+            self.env_steps as f64 / 1e6,
+            self.reward_total,
+            self.reward_style,
+            self.episode_return,
+            self.episode_length,
+            self.disc_accuracy,
+            self.env_steps_per_s
+        )
+    }
+
     /// Column names and values in CSV order (fixed fields, then `term/…`, then `info/…`).
     fn columns(&self) -> Vec<(String, String)> {
         let value = serde_json::to_value(self).unwrap_or_default();
@@ -84,7 +110,11 @@ impl IterationLog {
             for (k, v) in map {
                 match v {
                     serde_json::Value::Object(inner) => {
-                        let prefix = if k == "reward_terms" { "term" } else { "info" };
+                        let prefix = match k.as_str() {
+                            "reward_terms" => "term",
+                            "time_split" => "time",
+                            _ => "info",
+                        };
                         for (ik, iv) in inner {
                             cols.push((format!("{prefix}/{ik}"), iv.to_string()));
                         }
@@ -95,6 +125,38 @@ impl IterationLog {
             }
         }
         cols
+    }
+}
+
+/// Shares of an iteration's wall time (they add up to 1).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct TimeSplit {
+    /// Physics: the worlds' substeps (PD law, rapier).
+    pub sim: f64,
+    /// The rest of the env step: snapshots, observations, reward terms, resets.
+    pub observe_reward: f64,
+    /// Policy and value inference, returns, the policy/critic update.
+    pub learner: f64,
+    /// Style rewards and discriminator updates.
+    pub discriminator: f64,
+    /// Everything else (batch assembly, logging, checks).
+    pub other: f64,
+}
+
+impl TimeSplit {
+    /// Shares from seconds: the env step's wall time (split by the env's own physics share,
+    /// `physics_share` of its work), the learner's and the discriminator's, over `wall`.
+    pub fn from_seconds(wall: f64, env_step: f64, physics_share: f64, learner: f64, discriminator: f64) -> Self {
+        let wall = wall.max(1e-12);
+        let sim = env_step * physics_share.clamp(0.0, 1.0);
+        let other = (wall - env_step - learner - discriminator).max(0.0);
+        Self {
+            sim: sim / wall,
+            observe_reward: (env_step - sim) / wall,
+            learner: learner / wall,
+            discriminator: discriminator / wall,
+            other: other / wall,
+        }
     }
 }
 
@@ -169,8 +231,9 @@ impl IterationLogger {
         self.jsonl.flush().map_err(io)?;
         if let Some(b) = &self.bar {
             b.set_position(log.iteration as u64 + 1);
+            let success = log.success_rate.map_or("–".to_string(), |r| format!("{:.0} %", 100.0 * r));
             b.set_message(format!(
-                "reward {:.4} style {:.3} {:.0} steps/s",
+                "reward {:.3} style {:.3} success {success} {:.0} steps/s",
                 log.reward_total, log.reward_style, log.env_steps_per_s
             ));
         }

@@ -42,6 +42,8 @@ pub struct RolloutBatch {
     pub advantages: Vec<f32>,
     /// Policy AMP windows (`T·N × amp_dim`), if AMP is on.
     pub amp: Option<Matrix>,
+    /// Per sample: the window shows the policy's own behaviour ([`crate::env::StepOut::amp_valid`]).
+    pub amp_valid: Vec<bool>,
 }
 
 impl RolloutBatch {
@@ -92,6 +94,8 @@ pub struct UpdateStats {
     pub disc: DiscStats,
     /// Minibatch steps skipped because a loss or gradient was not finite.
     pub skipped_steps: u64,
+    /// Wall seconds spent on the discriminator (expert sampling, loss, penalty, its step).
+    pub disc_seconds: f64,
 }
 
 /// Networks, optimizer states and learning rate: everything the update changes.
@@ -157,16 +161,20 @@ impl Learner {
                 sum.l2c2_value += s.l2c2_value;
                 sum.kl += s.kl;
                 sum.grad_norm += s.grad_norm;
-                sum.disc.loss += s.disc.loss;
-                sum.disc.penalty += s.disc.penalty;
-                sum.disc.logit_policy += s.disc.logit_policy;
-                sum.disc.logit_expert += s.disc.logit_expert;
-                sum.disc.accuracy += s.disc.accuracy;
+                sum.disc.add(&s.disc);
                 sum.skipped_steps += s.skipped_steps;
+                sum.disc_seconds += s.disc_seconds;
             }
         }
         let k = steps.max(1) as f64;
-        let d = sum.disc;
+        let mut d = sum.disc.scaled(1.0 / k);
+        if cfg.amp.optimizer == DiscOptimizer::Own {
+            let td = std::time::Instant::now();
+            let (own, skipped) = self.own_discriminator_updates(cfg, batch, &mut expert, replay, rng)?;
+            d = own;
+            sum.skipped_steps += skipped;
+            sum.disc_seconds += td.elapsed().as_secs_f64();
+        }
         Ok(UpdateStats {
             surrogate: sum.surrogate / k,
             value: sum.value / k,
@@ -175,14 +183,9 @@ impl Learner {
             l2c2_value: sum.l2c2_value / k,
             kl: sum.kl / k,
             grad_norm: sum.grad_norm / k,
-            disc: DiscStats {
-                loss: d.loss / k,
-                penalty: d.penalty / k,
-                logit_policy: d.logit_policy / k,
-                logit_expert: d.logit_expert / k,
-                accuracy: d.accuracy / k,
-            },
+            disc: d,
             skipped_steps: sum.skipped_steps,
+            disc_seconds: sum.disc_seconds,
         })
     }
 
@@ -250,16 +253,25 @@ impl Learner {
         self.ac.actor.backward(&cache, &d_mean, &mut g_actor, false)?;
         let g_critic = self.critic_grads(cfg, b, idx, &next_idx, &u, &mut stats)?;
         let mut g_disc = vec![0.0f32; self.disc.as_ref().map_or(0, |d| d.net.num_params())];
-        if let (Some(disc), Some(amp), Some(source)) = (&self.disc, &b.amp, expert.as_deref_mut()) {
+        let shared = cfg.amp.optimizer == DiscOptimizer::Shared;
+        let mut disc_ran = false;
+        let td = std::time::Instant::now();
+        if let (true, Some(disc), Some(amp), Some(source)) = (shared, &self.disc, &b.amp, expert.as_deref_mut())
+        {
             let policy = match replay {
-                Some(r) if r.len > 0 => r.sample(n, rng),
-                _ => amp.gather_rows(idx),
+                Some(r) if r.len > 0 => Some(r.sample(n, rng)),
+                _ => {
+                    let valid: Vec<usize> = idx.iter().copied().filter(|&i| b.amp_valid[i]).collect();
+                    (!valid.is_empty()).then(|| amp.gather_rows(&valid))
+                }
             };
-            let reference =
-                source.sample(n, rng).map_err(|e| LearnError::Env(format!("expert source: {e}")))?;
-            reference.expect_cols(amp.cols, "expert windows from ExpertSource::sample")?;
-            stats.disc = disc.loss_and_grad(reference, policy, &mut g_disc)?;
+            if let Some(policy) = policy {
+                let reference = expert_windows(source, policy.rows, amp.cols, rng)?;
+                stats.disc = disc.loss_and_grad(reference, policy, &mut g_disc)?;
+                disc_ran = true;
+            }
         }
+        stats.disc_seconds = td.elapsed().as_secs_f64();
         let mut g_critic = g_critic;
         let losses_finite = [
             stats.surrogate,
@@ -282,19 +294,63 @@ impl Learner {
         self.opt.actor.step(self.ac.actor.params_mut(), &g_actor, lr);
         self.opt.std.step(&mut self.ac.std, &g_std, lr);
         self.opt.critic.step(self.ac.critic.params_mut(), &g_critic, lr);
-        if let Some(disc) = &mut self.disc {
-            let dlr = match cfg.amp.optimizer {
-                DiscOptimizer::Shared => lr,
-                DiscOptimizer::Own => cfg.amp.learning_rate,
-            };
-            let head = disc.net.head_range();
-            let (trunk_p, head_p) = disc.net.params_mut().split_at_mut(head.start);
-            let (trunk_g, head_g) = g_disc.split_at(head.start);
-            self.opt.disc_trunk.step(trunk_p, trunk_g, dlr);
-            self.opt.disc_head.step(head_p, head_g, dlr);
+        if let (true, Some(disc)) = (disc_ran, &mut self.disc) {
+            disc.apply_step(&mut self.opt.disc_trunk, &mut self.opt.disc_head, &g_disc, lr);
         }
         Ok(stats)
     }
+
+    /// `amp.optimizer = "own"`: `amp.updates_per_iteration` discriminator steps of
+    /// `amp.batch_size` policy windows (from the replay buffer when on, else the rollout's valid
+    /// windows) against as many reference windows, at `amp.learning_rate`. Returns the mean
+    /// statistics and the steps skipped for non-finite values.
+    fn own_discriminator_updates<'s>(
+        &mut self,
+        cfg: &LearnConfig,
+        b: &RolloutBatch,
+        expert: &mut Option<&mut (dyn ExpertSource + 's)>,
+        replay: Option<&ReplayBuffer>,
+        rng: &mut ChaCha8Rng,
+    ) -> Result<(DiscStats, u64), LearnError> {
+        let (Some(amp), Some(source)) = (&b.amp, expert.as_deref_mut()) else {
+            return Ok((DiscStats::default(), 0));
+        };
+        let valid: Vec<usize> = (0..b.len()).filter(|&i| b.amp_valid[i]).collect();
+        let (mut sum, mut done, mut skipped) = (DiscStats::default(), 0u64, 0u64);
+        for _ in 0..cfg.amp.updates_per_iteration {
+            let n = cfg.amp.batch_size;
+            let policy = match replay {
+                Some(r) if r.len > 0 => r.sample(n, rng),
+                _ if valid.is_empty() => break,
+                _ => amp.gather_rows(&(0..n).map(|_| valid[rng.random_range(0..valid.len())]).collect::<Vec<_>>()),
+            };
+            let reference = expert_windows(source, n, amp.cols, rng)?;
+            let Some(disc) = &mut self.disc else { break };
+            let o = &mut self.opt;
+            match disc.train_step(&mut o.disc_trunk, &mut o.disc_head, reference, policy, cfg.amp.learning_rate)? {
+                Some(st) => {
+                    sum.add(&st);
+                    done += 1;
+                }
+                None => skipped += 1,
+            }
+        }
+        Ok((sum.scaled(1.0 / done.max(1) as f64), skipped))
+    }
+}
+
+/// `n` reference windows of width `cols` from `source`.
+pub(crate) fn expert_windows(
+    source: &mut dyn ExpertSource,
+    n: usize,
+    cols: usize,
+    rng: &mut ChaCha8Rng,
+) -> Result<Matrix, LearnError> {
+    let reference = source.sample(n, rng).map_err(|e| LearnError::Env(format!("expert source: {e}")))?;
+    reference.expect_cols(cols, "expert windows from ExpertSource::sample")?;
+    Ok(reference)
+}
+impl Learner {
 
     /// Value loss (+ L2C2 value term) gradients of the critic.
     fn critic_grads(

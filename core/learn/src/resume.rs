@@ -14,50 +14,16 @@ use crate::config::LearnConfig;
 use crate::discriminator::{Discriminator, ReplayBuffer};
 use crate::env::{EnvError, EnvSpec, ExpertSource, Observations, VecEnv};
 use crate::error::LearnError;
-use crate::mlp::{Mlp, MlpSpec};
-use crate::normalizer::Normalizer;
+use crate::inference::{ActionHead, InferencePolicy, expect_kind, kind, read_mlp, read_norm, write_mlp, write_norm};
 use crate::policy::ActorCritic;
 use crate::ppo::{Learner, Optimizers};
 use crate::runner::{RunState, Runner};
-
-fn write_mlp(w: &mut Writer, m: &Mlp) {
-    w.str(&serde_json::to_string(m.spec()).unwrap_or_default());
-    w.f32s(m.params());
-}
-
-fn read_mlp(r: &mut Reader<'_>, field: &str, path: &Path) -> Result<Mlp, LearnError> {
-    let spec: MlpSpec = serde_json::from_str(&r.str(field)?).map_err(|e| LearnError::Checkpoint {
-        path: path.to_path_buf(),
-        message: format!("field `{field}`: {e}"),
-    })?;
-    Mlp::from_params(spec, r.f32s(field)?)
-}
-
-fn write_norm(w: &mut Writer, n: &Option<Normalizer>) {
-    match n {
-        None => w.u64(0),
-        Some(n) => {
-            w.u64(1);
-            w.f64s(&n.mean);
-            w.f64s(&n.var);
-            w.f64s(&[n.count]);
-            w.f32(n.clip);
-        }
-    }
-}
-
-fn read_norm(r: &mut Reader<'_>, field: &str) -> Result<Option<Normalizer>, LearnError> {
-    if r.u64(field)? == 0 {
-        return Ok(None);
-    }
-    let (mean, var, count, clip) = (r.f64s(field)?, r.f64s(field)?, r.f64s(field)?, r.f32(field)?);
-    Ok(Some(Normalizer { mean, var, count: count.first().copied().unwrap_or(0.0), clip }))
-}
 
 impl<E: VecEnv> Runner<E> {
     /// Writes a checkpoint atomically (temporary file, then rename).
     pub fn save_checkpoint(&self, path: &Path) -> Result<(), LearnError> {
         let mut w = Writer::default();
+        w.str(kind::PPO_CHECKPOINT);
         w.str(&self.cfg.to_toml());
         w.str(&serde_json::to_string(self.spec()).unwrap_or_default());
         let s = &self.state;
@@ -166,6 +132,7 @@ impl Checkpoint {
     /// Reads and verifies a checkpoint file.
     pub fn load(path: &Path) -> Result<Self, LearnError> {
         let mut r = Reader::open(path)?;
+        expect_kind(&mut r, kind::PPO_CHECKPOINT, path)?;
         let bad = |m: String| LearnError::Checkpoint { path: path.to_path_buf(), message: m };
         let cfg = LearnConfig::from_toml_str(&r.str("config")?, &format!("{} (config)", path.display()))?;
         let spec: EnvSpec =
@@ -182,6 +149,7 @@ impl Checkpoint {
                 net: read_mlp(&mut r, "discriminator", path)?,
                 objective: cfg.amp.objective,
                 grad_penalty: cfg.amp.grad_penalty,
+                logit_reg: cfg.amp.logit_reg,
             }),
         };
         let dp = disc.as_ref().map_or(0, |d| d.net.num_params());
@@ -229,5 +197,30 @@ impl Checkpoint {
             episode_length,
         };
         Ok(Self { cfg, spec, learner, state, env_state })
+    }
+
+    /// The inference-only part: actor (its mean is the action) and actor normalizer.
+    pub fn inference_policy(&self) -> InferencePolicy {
+        gaussian_mean_policy(&self.spec, &self.cfg, &self.learner, &self.state)
+    }
+}
+
+impl<E: VecEnv> Runner<E> {
+    /// The current policy, inference only (see [`Checkpoint::inference_policy`]).
+    pub fn inference_policy(&self) -> InferencePolicy {
+        gaussian_mean_policy(self.spec(), &self.cfg, &self.learner, &self.state)
+    }
+}
+
+/// PPO's deterministic policy: the Gaussian's mean, with the actor normalizer.
+fn gaussian_mean_policy(spec: &EnvSpec, cfg: &LearnConfig, learner: &Learner, state: &RunState) -> InferencePolicy {
+    InferencePolicy {
+        spec: spec.clone(),
+        config: cfg.to_toml(),
+        actor: learner.ac.actor.clone(),
+        normalizer: state.actor_norm.clone(),
+        head: ActionHead::Linear,
+        iteration: state.iteration,
+        env_steps: state.env_steps,
     }
 }

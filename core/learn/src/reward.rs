@@ -20,6 +20,8 @@ pub struct RewardComposer {
     composition: Composition,
     /// Effective per-term factor applied to column i in the env channel.
     factors: Vec<f32>,
+    only_positive: bool,
+    termination_penalty: f32,
 }
 
 impl RewardComposer {
@@ -56,12 +58,21 @@ impl RewardComposer {
                 Composition::Release => w * spec.dt,
             });
         }
-        Ok(Self { composition: cfg.composition, factors })
+        Ok(Self {
+            composition: cfg.composition,
+            factors,
+            only_positive: cfg.only_positive,
+            termination_penalty: cfg.termination_penalty,
+        })
     }
 
-    /// The env channel `r_E` from one env's unweighted terms.
-    pub fn env_reward(&self, terms: &[f32]) -> f32 {
-        terms.iter().zip(&self.factors).map(|(r, f)| r * f).sum()
+    /// The env channel `r_E` from one env's unweighted terms: the weighted sum, clipped at 0
+    /// with `only_positive`, plus the termination penalty when the step `terminated` the
+    /// episode (a truncation — time-out or blow-up — is no termination).
+    pub fn env_reward(&self, terms: &[f32], terminated: bool) -> f32 {
+        let sum: f32 = terms.iter().zip(&self.factors).map(|(r, f)| r * f).sum();
+        let sum = if self.only_positive { sum.max(0.0) } else { sum };
+        if terminated { sum + self.termination_penalty } else { sum }
     }
 
     /// The weighted value of each term (for logging), same order as the terms.
@@ -96,6 +107,7 @@ mod tests {
             ],
             info_names: vec![],
             dt: 0.02,
+            action_bounds: None,
         }
     }
 
@@ -114,9 +126,26 @@ mod tests {
             cfg.weights = [("reach".to_string(), 2.0), ("torque".to_string(), -0.1)].into();
             let c = RewardComposer::new(&cfg, &spec()).unwrap();
             let (ae, as_) = c.channel_coefs(0.3);
-            let total = ae * c.env_reward(&terms) + as_ * 0.8;
+            let total = ae * c.env_reward(&terms, false) + as_ * 0.8;
             assert!((total - want).abs() < 1e-6, "{profile:?}: {total} vs {want}");
         }
+    }
+
+    /// Only-positive clipping: −0.02 + 0.01 = −0.01 is clipped to 0; the termination penalty is
+    /// added after the clip, on terminations only.
+    #[test]
+    fn only_positive_clip_and_termination_penalty() {
+        let mut cfg = LearnConfig::for_profile(Profile::Official).reward;
+        cfg.weights = [("reach".to_string(), 0.5), ("torque".to_string(), -1.0)].into();
+        let terms = [1.0f32, 1.0];
+        let plain = RewardComposer::new(&cfg, &spec()).unwrap();
+        assert!((plain.env_reward(&terms, false) - (0.01 - 0.02)).abs() < 1e-7);
+        cfg.only_positive = true;
+        cfg.termination_penalty = -2.0;
+        let c = RewardComposer::new(&cfg, &spec()).unwrap();
+        assert_eq!(c.env_reward(&terms, false), 0.0);
+        assert_eq!(c.env_reward(&terms, true), -2.0);
+        assert!((c.env_reward(&[3.0, 0.0], true) - (0.03 - 2.0)).abs() < 1e-6);
     }
 
     #[test]

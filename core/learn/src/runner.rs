@@ -10,11 +10,11 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::config::{Bootstrap, LearnConfig};
 use crate::discriminator::{Discriminator, ReplayBuffer};
-use crate::env::{EnvSpec, ExpertSource, Observations, StepOut, VecEnv};
+use crate::env::{EnvSpec, EpisodeSummary, ExpertSource, Observations, StepOut, VecEnv};
 use crate::error::LearnError;
 use crate::gae::{gae, normalize};
 use crate::linalg::Matrix;
-use crate::logger::{IterationLog, IterationLogger};
+use crate::logger::{IterationLog, IterationLogger, TimeSplit};
 use crate::normalizer::Normalizer;
 use crate::policy::ActorCritic;
 use crate::ppo::{Learner, RolloutBatch};
@@ -67,11 +67,69 @@ struct RolloutStats {
     reward_env: f64,
     reward_style: f64,
     logit_policy: f64,
-    finished_return: f64,
-    finished_length: f64,
-    episodes: u64,
+    episodes: EpisodeStats,
     nonfinite: u64,
-    sim_seconds: f64,
+    timer: PhaseTimer,
+}
+
+/// Seconds spent in each phase of an iteration.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct PhaseTimer {
+    /// Inside `VecEnv::step`.
+    pub env_step: f64,
+    /// Policy/value inference, returns, updates.
+    pub learner: f64,
+    /// Style rewards and discriminator updates.
+    pub discriminator: f64,
+}
+
+impl PhaseTimer {
+    /// The shares of `wall`, the env step split by its `physics_share`.
+    pub fn split(&self, wall: f64, physics_share: f64) -> TimeSplit {
+        TimeSplit::from_seconds(wall, self.env_step, physics_share, self.learner, self.discriminator)
+    }
+}
+
+/// Returns, lengths and outcomes of the episodes that ended in an iteration.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct EpisodeStats {
+    /// Episodes ended.
+    pub count: u64,
+    /// Sum of their returns.
+    pub return_sum: f64,
+    /// Sum of their lengths.
+    pub length_sum: f64,
+    /// Ended episodes that began at the default start and have a success test.
+    pub graded: u64,
+    /// Of those, the successful ones.
+    pub successes: u64,
+    /// Episodes truncated by a blow-up.
+    pub blowups: u64,
+}
+
+impl EpisodeStats {
+    /// Counts an ended episode's return and length.
+    pub fn finish(&mut self, ret: f32, length: u64) {
+        self.count += 1;
+        self.return_sum += ret as f64;
+        self.length_sum += length as f64;
+    }
+
+    /// Counts an episode's outcome: graded only from default starts, as the evaluation does.
+    pub fn grade(&mut self, ep: &EpisodeSummary) {
+        if ep.reason == "blow_up" {
+            self.blowups += 1;
+        }
+        if let (false, Some(ok)) = (ep.reference_start, ep.success) {
+            self.graded += 1;
+            self.successes += u64::from(ok);
+        }
+    }
+
+    /// Success rate over the graded episodes.
+    pub fn success_rate(&self) -> Option<f64> {
+        (self.graded > 0).then(|| self.successes as f64 / self.graded as f64)
+    }
 }
 
 fn env_err(what: &str) -> impl Fn(crate::env::EnvError) -> LearnError + '_ {
@@ -186,16 +244,7 @@ impl<E: VecEnv> Runner<E> {
         let mut logs = Vec::with_capacity(iterations);
         for _ in 0..iterations {
             let log = self.iterate()?;
-            tracing::info!(
-                iteration = log.iteration,
-                reward = log.reward_total,
-                style = log.reward_style,
-                episode_return = log.episode_return,
-                kl = log.kl,
-                lr = log.learning_rate,
-                steps_per_s = log.env_steps_per_s,
-                "iteration"
-            );
+            tracing::info!("{}", log.summary());
             if let Some(l) = &mut logger {
                 l.write(&log)?;
             }
@@ -240,8 +289,12 @@ impl<E: VecEnv> Runner<E> {
     /// One iteration: rollout, advantages, update.
     fn iterate(&mut self) -> Result<IterationLog, LearnError> {
         let t0 = Instant::now();
-        let (batch, stats) = self.rollout()?;
+        let (batch, mut stats) = self.rollout()?;
+        if let (Some(r), Some(amp)) = (&mut self.state.replay, &batch.amp) {
+            r.push(amp, &batch.amp_valid);
+        }
         let expert = self.expert.as_deref_mut();
+        let tu = Instant::now();
         let update = self.learner.update(
             &self.cfg,
             &batch,
@@ -249,9 +302,11 @@ impl<E: VecEnv> Runner<E> {
             self.state.replay.as_ref(),
             &mut self.state.rng,
         )?;
-        if let (Some(r), Some(amp)) = (&mut self.state.replay, &batch.amp) {
-            r.push(amp);
-        }
+        let update_s = tu.elapsed().as_secs_f64();
+        // The discriminator's share of the update: measured when it runs in its own phase,
+        // else (shared minibatch loop) not separable and counted with the learner.
+        stats.timer.learner += update_s - update.disc_seconds;
+        stats.timer.discriminator += update.disc_seconds;
         let wall = t0.elapsed().as_secs_f64().max(1e-9);
         let steps = batch.len() as u64;
         self.state.env_steps += steps;
@@ -262,19 +317,22 @@ impl<E: VecEnv> Runner<E> {
             keys.into_iter().cloned().zip(v.iter().map(|x| x / samples)).collect::<BTreeMap<_, _>>()
         };
         let std = self.learner.ac.effective_std();
+        let physics = self.env.take_physics_share().unwrap_or(1.0);
         Ok(IterationLog {
             iteration,
             env_steps: self.state.env_steps,
             env_steps_per_s: steps as f64 / wall,
-            sim_share: stats.sim_seconds / wall,
-            learn_share: 1.0 - stats.sim_seconds / wall,
+            time_split: stats.timer.split(wall, physics),
             style_weight: self.cfg.reward.style.weight(iteration) as f64,
             reward_total: stats.reward_total / samples,
             reward_env: stats.reward_env / samples,
             reward_style: stats.reward_style / samples,
-            episode_return: stats.finished_return / stats.episodes as f64,
-            episode_length: stats.finished_length / stats.episodes as f64,
-            episodes: stats.episodes,
+            episode_return: stats.episodes.return_sum / stats.episodes.count as f64,
+            episode_length: stats.episodes.length_sum / stats.episodes.count as f64,
+            episodes: stats.episodes.count,
+            success_rate: stats.episodes.success_rate(),
+            success_episodes: stats.episodes.graded,
+            blowups: stats.episodes.blowups,
             reward_terms: names(&stats.terms, self.spec.reward_terms.iter().map(|t| &t.name).collect()),
             info: names(&stats.info, self.spec.info_names.iter().collect()),
             disc_logit_policy: stats.logit_policy / samples,
@@ -282,8 +340,9 @@ impl<E: VecEnv> Runner<E> {
             disc_accuracy: update.disc.accuracy,
             disc_loss: update.disc.loss,
             grad_penalty: update.disc.penalty,
-            surrogate_loss: update.surrogate,
+            policy_loss: update.surrogate,
             value_loss: update.value,
+            q_mean: f64::NAN,
             entropy: update.entropy,
             l2c2_policy: update.l2c2_policy,
             l2c2_value: update.l2c2_value,
@@ -325,23 +384,31 @@ impl<E: VecEnv> Runner<E> {
             (true, Some(d)) => Some(Matrix::zeros(t_len * n, d)),
             _ => None,
         };
+        let mut amp_valid = vec![false; t_len * n];
         for t in 0..t_len {
+            let tl = Instant::now();
             let (ao, co) = self.normalized(true);
             let s = self.learner.ac.sample(&ao, &mut self.state.rng)?;
             let v = self.learner.ac.values(&co)?;
+            st.timer.learner += tl.elapsed().as_secs_f64();
             let ts = Instant::now();
             let mut out = self.env.step(&s.actions).map_err(env_err("VecEnv::step"))?;
-            st.sim_seconds += ts.elapsed().as_secs_f64();
-            st.nonfinite += self.check_step(&mut out, n)?;
+            st.timer.env_step += ts.elapsed().as_secs_f64();
+            st.nonfinite += check_step(&self.spec, &mut out, n)?;
+            let td = Instant::now();
             let (style, logits) = match (&self.learner.disc, &out.amp) {
-                (Some(d), Some(w)) => d.style_rewards(w)?,
+                (Some(d), Some(w)) => d.style_rewards_masked(w, &out.amp_valid)?,
                 _ => (vec![0.0; n], vec![0.0; n]),
             };
+            st.timer.discriminator += td.elapsed().as_secs_f64();
+            let tl = Instant::now();
             let boot = self.bootstrap_values(&out, &v)?;
+            st.timer.learner += tl.elapsed().as_secs_f64();
             for e in 0..n {
                 let i = t * n + e;
                 let terms = out.rewards.row(e);
-                let r_env = self.composer.env_reward(terms);
+                let terminated = out.dones[e] && !out.timeouts[e];
+                let r_env = self.composer.env_reward(terms, terminated);
                 let total = a_env * r_env + a_style * style[e];
                 let ch = rewards.row_mut(i);
                 if heads == 2 {
@@ -363,14 +430,14 @@ impl<E: VecEnv> Runner<E> {
                 self.state.episode_length[e] += 1;
                 dones[i] = out.dones[e];
                 not_done[i] = if out.dones[e] { 0.0 } else { 1.0 };
+                amp_valid[i] = out.amp_valid.get(e).copied().unwrap_or(false);
                 if out.dones[e] {
-                    st.episodes += 1;
-                    st.finished_return += self.state.episode_return[e] as f64;
-                    st.finished_length += self.state.episode_length[e] as f64;
+                    st.episodes.finish(self.state.episode_return[e], self.state.episode_length[e]);
                     self.state.episode_return[e] = 0.0;
                     self.state.episode_length[e] = 0;
                 }
             }
+            out.episodes.iter().for_each(|ep| st.episodes.grade(ep));
             let rows = t * n..(t + 1) * n;
             copy_rows(&mut actor_obs, t * n, &ao);
             copy_rows(&mut critic_obs, t * n, &co);
@@ -383,6 +450,7 @@ impl<E: VecEnv> Runner<E> {
             }
             self.state.obs = out.obs;
         }
+        let tl = Instant::now();
         let (ao, co) = self.normalized(false);
         let last_values = self.learner.ac.values(&co)?;
         copy_rows(&mut actor_obs, t_len * n, &ao);
@@ -402,6 +470,7 @@ impl<E: VecEnv> Runner<E> {
         if self.cfg.ppo.normalize_advantages {
             normalize(&mut advantages);
         }
+        st.timer.learner += tl.elapsed().as_secs_f64();
         let batch = RolloutBatch {
             num_envs: n,
             actor_obs,
@@ -415,6 +484,7 @@ impl<E: VecEnv> Runner<E> {
             returns,
             advantages,
             amp,
+            amp_valid,
         };
         Ok((batch, st))
     }
@@ -437,10 +507,10 @@ impl<E: VecEnv> Runner<E> {
                 let mut m = Matrix::zeros(timed_out.len(), dim);
                 for (k, &e) in timed_out.iter().enumerate() {
                     let obs = out
-                        .terminal_critic_obs
+                        .terminal_obs
                         .iter()
-                        .find(|(i, _)| *i == e)
-                        .map(|(_, o)| o)
+                        .find(|t| t.env == e)
+                        .map(|t| &t.critic)
                         .ok_or_else(|| {
                             LearnError::Env(format!(
                                 "VecEnv::step: env {e} timed out but no terminal critic observation was given"
@@ -467,47 +537,47 @@ impl<E: VecEnv> Runner<E> {
             }
         }
     }
+}
 
-    /// Checks the shapes of a step and replaces non-finite values by 0; returns how many.
-    fn check_step(&self, out: &mut StepOut, n: usize) -> Result<u64, LearnError> {
-        check_obs(&out.obs, &self.spec, n, "VecEnv::step")?;
-        let what = "VecEnv::step";
-        out.rewards.expect_cols(self.spec.reward_terms.len(), &format!("{what} rewards"))?;
-        out.info.expect_cols(self.spec.info_names.len(), &format!("{what} info"))?;
-        if out.rewards.rows != n || out.dones.len() != n || out.timeouts.len() != n || out.info.rows != n {
-            return Err(LearnError::Shape {
-                what: format!("{what} rewards/dones/timeouts/info"),
-                expected: format!("{n} rows each"),
-                got: format!(
-                    "{} / {} / {} / {}",
-                    out.rewards.rows,
-                    out.dones.len(),
-                    out.timeouts.len(),
-                    out.info.rows
-                ),
-            });
-        }
-        if let Some(a) = &out.amp {
-            a.expect_cols(self.spec.amp_obs.as_ref().map_or(0, |s| s.dim()), &format!("{what} AMP windows"))?;
-        }
-        let mut bad = 0u64;
-        let mut fix = |m: &mut Matrix| {
-            for v in m.data.iter_mut().filter(|v| !v.is_finite()) {
-                *v = 0.0;
-                bad += 1;
-            }
-        };
-        fix(&mut out.obs.actor);
-        fix(&mut out.obs.critic);
-        fix(&mut out.rewards);
-        if let Some(a) = &mut out.amp {
-            fix(a);
-        }
-        if bad > 0 {
-            tracing::warn!(bad, "non-finite values from the env replaced by 0");
-        }
-        Ok(bad)
+/// Checks the shapes of a step and replaces non-finite values by 0; returns how many.
+pub(crate) fn check_step(spec: &EnvSpec, out: &mut StepOut, n: usize) -> Result<u64, LearnError> {
+    check_obs(&out.obs, spec, n, "VecEnv::step")?;
+    let what = "VecEnv::step";
+    out.rewards.expect_cols(spec.reward_terms.len(), &format!("{what} rewards"))?;
+    out.info.expect_cols(spec.info_names.len(), &format!("{what} info"))?;
+    if out.rewards.rows != n || out.dones.len() != n || out.timeouts.len() != n || out.info.rows != n {
+        return Err(LearnError::Shape {
+            what: format!("{what} rewards/dones/timeouts/info"),
+            expected: format!("{n} rows each"),
+            got: format!(
+                "{} / {} / {} / {}",
+                out.rewards.rows,
+                out.dones.len(),
+                out.timeouts.len(),
+                out.info.rows
+            ),
+        });
     }
+    if let Some(a) = &out.amp {
+        a.expect_cols(spec.amp_obs.as_ref().map_or(0, |s| s.dim()), &format!("{what} AMP windows"))?;
+    }
+    let mut bad = 0u64;
+    let mut fix = |m: &mut Matrix| {
+        for v in m.data.iter_mut().filter(|v| !v.is_finite()) {
+            *v = 0.0;
+            bad += 1;
+        }
+    };
+    fix(&mut out.obs.actor);
+    fix(&mut out.obs.critic);
+    fix(&mut out.rewards);
+    if let Some(a) = &mut out.amp {
+        fix(a);
+    }
+    if bad > 0 {
+        tracing::warn!(bad, "non-finite values from the env replaced by 0");
+    }
+    Ok(bad)
 }
 
 fn check_obs(obs: &Observations, spec: &EnvSpec, n: usize, what: &str) -> Result<(), LearnError> {

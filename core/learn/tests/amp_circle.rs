@@ -34,7 +34,7 @@ fn train(cfg: LearnConfig, iterations: usize) -> (f32, f32) {
             l.grad_penalty
         );
     }
-    circle_errors(&runner.learner.ac, 1234)
+    circle_errors(&runner.inference_policy(), 1234)
 }
 
 #[test]

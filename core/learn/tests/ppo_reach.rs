@@ -9,9 +9,9 @@
 
 mod common;
 
-use common::{PointReach, reach_config};
+use common::{PointReach, reach_config, reach_distance};
+use physhsi_learn::Runner;
 use physhsi_learn::config::CriticKind;
-use physhsi_learn::{Runner, VecEnv};
 
 fn solve(asymmetric: bool, critic: CriticKind) {
     let cfg = reach_config(critic, 3);
@@ -20,14 +20,7 @@ fn solve(asymmetric: bool, critic: CriticKind) {
     let first = logs[0].episode_return;
     let last: f64 = logs[logs.len() - 5..].iter().map(|l| l.episode_return).sum::<f64>() / 5.0;
     // Deterministic evaluation on fresh envs: distance after a full episode.
-    let mut env = PointReach::new(256, asymmetric);
-    let mut obs = env.reset(99).unwrap();
-    for _ in 0..24 {
-        let a = runner.learner.ac.act_deterministic(&obs.actor).unwrap();
-        obs = env.step(&a).unwrap().obs;
-    }
-    let d = env.final_distance();
-    let dist = d.iter().sum::<f32>() / d.len() as f32;
+    let dist = reach_distance(&runner.inference_policy(), asymmetric);
     println!(
         "asymmetric {asymmetric} {critic:?}: first return {first:.2}, last {last:.2}, final distance {dist:.3}"
     );

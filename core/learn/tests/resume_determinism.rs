@@ -10,7 +10,8 @@ use physhsi_learn::{IterationLog, Runner};
 fn comparable(logs: &[IterationLog]) -> String {
     let mut logs = logs.to_vec();
     for l in &mut logs {
-        (l.env_steps_per_s, l.sim_share, l.learn_share) = (0.0, 0.0, 0.0);
+        l.env_steps_per_s = 0.0;
+        l.time_split = Default::default();
     }
     serde_json::to_string(&logs).unwrap()
 }

@@ -3,7 +3,11 @@
 //!
 //! Layouts ([`AmpLayout`]):
 //! - [`AmpLayout::Paper`] (57): `[h, v_b, ω_b, g_b, θ, p_ee_b, p_obj_b]` as printed in the paper
-//!   (1 + 3 + 3 + 3 + 29 + 15 + 3); no clamps; zeros when there is no object.
+//!   (1 + 3 + 3 + 3 + 29 + 15 + 3); zeros when there is no object. The object position is
+//!   clamped like the release's (beyond `object_radius` horizontally: xy rescaled to it, z = 0):
+//!   the paper prints no clamp, but without one the feature separates reference from policy by
+//!   itself — the loco clips carry the release's fake target 10–13 m away, the sitDown clips a
+//!   chair within 1.23 m, while training chairs lie mostly in between (issue 7, F1).
 //! - release (spec §3.1), common part `[h, θ, p_ee_b, v_b, ω_b, rot6d]` with
 //!   rot6d = tan-norm of the heading-free pelvis rotation:
 //!   [`AmpLayout::CarryBox`] (60, box after the end effectors, clamped at 0.7 m),
@@ -70,8 +74,12 @@ pub struct ChairFeature {
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case", tag = "layout")]
 pub enum AmpLayout {
-    /// The paper's 57-D `[h, v, ω, g, θ, p_ee, p_obj]`.
-    Paper,
+    /// The paper's 57-D `[h, v, ω, g, θ, p_ee, p_obj]`, the object clamped at `object_radius`.
+    Paper {
+        /// Horizontal object distance beyond which xy is rescaled to it and z set to 0 (the
+        /// release's radius of the task: 0.7 m box and chair, 1.5 m bed and stand-up chair).
+        object_radius: f32,
+    },
     /// The release's carrybox 60-D layout (box clamped at [`CARRY_BOX_RADIUS`]).
     CarryBox,
     /// The release's 61-D chair/bed layout.
@@ -88,6 +96,9 @@ pub const MARKER_SWITCH_HEIGHT: f32 = 0.7;
 pub const MARKER_SWITCH_DISTANCE: f32 = 1.5;
 
 impl AmpLayout {
+    /// The paper's layout with the chair clamped at the release's sit-down radius (0.7 m).
+    pub const PAPER_SIT_DOWN: AmpLayout = AmpLayout::Paper { object_radius: 0.7 };
+
     /// The release's sitdown layout (far 0.7 m, no near mask).
     pub const SIT_DOWN: AmpLayout =
         AmpLayout::Chair(ChairFeature { far_radius: 0.7, near_mask: None, marker_switch: false });
@@ -114,7 +125,7 @@ impl AmpLayout {
     /// Features per frame.
     pub fn dim(&self) -> usize {
         match self {
-            AmpLayout::Paper => 57,
+            AmpLayout::Paper { .. } => 57,
             AmpLayout::CarryBox => 60,
             AmpLayout::Chair(_) => 61,
             AmpLayout::StyleLoco => 57,
@@ -130,7 +141,7 @@ impl AmpLayout {
     pub fn schema(&self) -> Vec<(&'static str, usize)> {
         let ee = 3 * NUM_END_EFFECTORS;
         match self {
-            AmpLayout::Paper => vec![
+            AmpLayout::Paper { .. } => vec![
                 ("h", 1),
                 ("v_b", 3),
                 ("w_b", 3),
@@ -180,14 +191,14 @@ impl AmpLayout {
             BaseQuantities::of(f);
         let obj_b = object.map(|(p, _)| p);
         match self {
-            AmpLayout::Paper => {
+            AmpLayout::Paper { object_radius } => {
                 w.put(&[f.base_height]);
                 w.vec(&v_b);
                 w.vec(&w_b);
                 w.vec(&gravity);
                 w.put(f.joint_pos);
                 ee.iter().for_each(|p| w.vec(p));
-                w.vec(&obj_b.unwrap_or_else(Vec3::zeros));
+                w.vec(&clamp_far(obj_b.unwrap_or_else(Vec3::zeros), *object_radius).0);
             }
             AmpLayout::CarryBox | AmpLayout::Chair(_) | AmpLayout::StyleLoco => {
                 w.put(&[f.base_height]);
@@ -319,7 +330,7 @@ mod tests {
     #[test]
     fn every_layout_fills_exactly_its_schema() {
         for l in [
-            AmpLayout::Paper,
+            AmpLayout::PAPER_SIT_DOWN,
             AmpLayout::CarryBox,
             AmpLayout::SIT_DOWN,
             AmpLayout::LIE_DOWN,
@@ -334,7 +345,7 @@ mod tests {
             assert!(out.iter().all(|v| v.is_finite()), "{l:?} left a slot unwritten");
             assert!(l.compute(&frame(&q, None), &mut vec![0.0; l.dim() + 1]).is_err());
         }
-        assert_eq!(AmpLayout::Paper.dim(), 57);
+        assert_eq!(AmpLayout::PAPER_SIT_DOWN.dim(), 57);
         assert_eq!(AmpLayout::CarryBox.dim(), 60);
         assert_eq!(AmpLayout::SIT_DOWN.dim(), 61);
         assert_eq!(AmpLayout::StyleLoco.dim(), 57);
@@ -346,7 +357,7 @@ mod tests {
         let q: Vec<f32> = (0..NUM_JOINTS).map(|j| j as f32 * 0.01).collect();
         let obj = ObjectPose { pos: Vec3::new(1.0, 3.0, 0.8), rot: Quat::identity() };
         let mut out = vec![0.0; 57];
-        AmpLayout::Paper.compute(&frame(&q, Some(obj)), &mut out).expect("fits");
+        AmpLayout::PAPER_SIT_DOWN.compute(&frame(&q, Some(obj)), &mut out).expect("fits");
         let close = |a: &[f32], b: &[f32]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-6);
         assert_eq!(out[0], 0.75);
         assert!(close(&out[1..4], &[1.0, 0.0, 0.0]), "v_b {:?}", &out[1..4]);
@@ -354,7 +365,11 @@ mod tests {
         assert!(close(&out[7..10], &[0.0, 0.0, -1.0]), "g_b {:?}", &out[7..10]);
         assert!(close(&out[10..39], &q));
         assert!(close(&out[39..42], &[0.3, 0.0, 0.0]), "ee {:?}", &out[39..42]);
-        assert!(close(&out[54..57], &[1.0, 0.0, 0.0]), "obj {:?}", &out[54..57]);
+        assert!(close(&out[54..57], &[0.7, 0.0, 0.0]), "obj clamped to 0.7 m: {:?}", &out[54..57]);
+        // Within the radius the object is kept as it is.
+        let near = ObjectPose { pos: Vec3::new(1.0, 2.5, 0.5), rot: Quat::identity() };
+        AmpLayout::PAPER_SIT_DOWN.compute(&frame(&q, Some(near)), &mut out).expect("fits");
+        assert!(close(&out[54..57], &[0.5, 0.0, -0.3]), "obj {:?}", &out[54..57]);
     }
 
     #[test]

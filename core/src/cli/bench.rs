@@ -13,6 +13,8 @@ pub enum BenchCommand {
     Motion(physhsi_motion::bench::BenchArgs),
     /// AprilTag detection + estimator update per frame, against the C library.
     Perception(physhsi_sensors::bench::BenchArgs),
+    /// The real training loop of a task: env steps/s and where the time goes.
+    Train(crate::run::bench::TrainBenchArgs),
 }
 
 fn print_json<T: serde::Serialize>(report: &T, pretty: bool) -> anyhow::Result<()> {
@@ -40,6 +42,15 @@ pub fn run(command: BenchCommand) -> anyhow::Result<()> {
         BenchCommand::Motion(args) => {
             let report = physhsi_motion::bench::run(&args)?;
             print_json(&report, !args.json)
+        }
+        BenchCommand::Train(args) => {
+            let report = crate::run::bench::run(&args)?;
+            if args.json {
+                print_json(&report, false)
+            } else {
+                println!("{report}");
+                Ok(())
+            }
         }
         BenchCommand::Perception(args) => {
             let report = physhsi_sensors::bench::run(&args)?;

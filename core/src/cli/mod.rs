@@ -43,6 +43,17 @@ pub enum Command {
     /// Perception: the localization study and the offline replay of robot logs.
     #[command(subcommand)]
     Perception(physhsi_sensors::cli::PerceptionCommand),
+    /// Check a shared-data folder (default: `$PHYSHSI_ASSETS`, else `../shared`) and name what
+    /// is missing; exits 1 when anything is.
+    Assets(AssetsArgs),
+}
+
+/// Arguments of `physhsi assets`.
+#[derive(Debug, clap::Args)]
+pub struct AssetsArgs {
+    /// The folder to check (holds `assets/g1` and `data/physhsi`).
+    #[arg(long)]
+    pub dir: Option<std::path::PathBuf>,
 }
 
 /// Arguments of `physhsi curves`.
@@ -77,7 +88,12 @@ pub fn run() -> ExitCode {
 fn init_logging(filter: &str) {
     let filter = tracing_subscriber::EnvFilter::try_new(filter)
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
-    let _ = tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).try_init();
+    use std::io::IsTerminal;
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_ansi(std::io::stderr().is_terminal())
+        .with_writer(std::io::stderr)
+        .try_init();
 }
 
 fn execute(command: Command) -> anyhow::Result<()> {
@@ -91,6 +107,7 @@ fn execute(command: Command) -> anyhow::Result<()> {
         Command::Bench(b) => bench::run(b),
         Command::Data(d) => d.run(),
         Command::Perception(p) => p.run(),
+        Command::Assets(a) => check_assets(a),
         Command::Curves(c) => {
             let out = c.out.unwrap_or_else(|| c.run_dir.join("learning_curves.png"));
             crate::run::curves::plot_run(&c.run_dir, &out)?;
@@ -98,6 +115,25 @@ fn execute(command: Command) -> anyhow::Result<()> {
             Ok(())
         }
     }
+}
+
+fn check_assets(args: AssetsArgs) -> anyhow::Result<()> {
+    let assets = match args.dir {
+        Some(d) => physhsi_assets::Assets::at(d),
+        None => physhsi_assets::Assets::locate()?,
+    };
+    let report = assets.check();
+    let missing: Vec<_> = report.iter().filter(|e| !e.present).collect();
+    println!("{}: {} of {} expected files and folders present", assets.root().display(), report.len() - missing.len(), report.len());
+    for m in &missing {
+        println!("missing: {} ({})", m.path.display(), m.what);
+    }
+    anyhow::ensure!(
+        missing.is_empty(),
+        "{} missing; see the README section \"Shared data\" for where each piece comes from",
+        missing.len()
+    );
+    Ok(())
 }
 
 fn list_tasks() {

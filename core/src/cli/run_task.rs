@@ -4,7 +4,7 @@ use crate::config::parse_set;
 use crate::profile::Profile;
 use crate::run::RunSettings;
 use crate::run::eval::{EvalPlan, evaluate};
-use crate::run::train::{RecordPlan, TrainPlan, latest_checkpoint, train};
+use crate::run::train::{POLICY_FILE, RecordPlan, TrainPlan, latest_checkpoint, train};
 use crate::task::{SceneSet, find_task};
 use clap::{Args, ValueEnum};
 use physhsi_assets::Assets;
@@ -73,11 +73,12 @@ pub struct RunArgs {
     /// with a checkpoint (each `--resume` starts a fresh budget).
     #[arg(long, value_name = "MINUTES", value_parser = parse_minutes)]
     pub time_limit: Option<std::time::Duration>,
-    /// Checkpoint to evaluate or deploy.
+    /// Policy to evaluate or deploy: a policy file or a training checkpoint (default: the
+    /// newest checkpoint in the output folder, else the shipped `models/<task>/policy.bin`).
     #[arg(long)]
     pub checkpoint: Option<PathBuf>,
-    /// Evaluation: episodes per seed.
-    #[arg(long, default_value_t = 1000)]
+    /// Evaluation: episodes per seed (the paper's protocol uses 1000).
+    #[arg(long, default_value_t = 200)]
     pub episodes: usize,
     /// Evaluation: number of seeds.
     #[arg(long, default_value_t = 5)]
@@ -163,13 +164,16 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         Mode::Eval => {
             let checkpoint = match args.checkpoint.clone() {
                 Some(c) => c,
-                None => latest_checkpoint(&out_dir).ok_or_else(|| {
-                    anyhow::anyhow!(
-                        "--mode eval needs --checkpoint (no model_<iteration>.ckpt in {})",
-                        out_dir.display()
-                    )
-                })?,
+                None => match latest_checkpoint(&out_dir).or_else(|| shipped_policy(&args.source.task)) {
+                    Some(c) => c,
+                    None => anyhow::bail!(
+                        "--mode eval needs --checkpoint: no model_<iteration>.ckpt in {} and no shipped models/{}/{POLICY_FILE}",
+                        out_dir.display(),
+                        args.source.task
+                    ),
+                },
             };
+            tracing::info!(policy = %checkpoint.display(), "evaluating");
             let eval_dir = out_dir.join(format!("eval_{}", args.scenes.as_str()));
             let record = RecordPlan {
                 path: args.record.clone().unwrap_or_else(|| eval_dir.join("episodes.mcap")),
@@ -192,6 +196,14 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
             "--mode deploy is not available yet: the deployment runtime has not been built (no issue covers it yet)"
         ),
     }
+}
+
+/// The policy shipped in the repository for `task` (`models/<task>/policy.bin`), looked up from
+/// the working directory and from this workspace's root.
+pub fn shipped_policy(task: &str) -> Option<PathBuf> {
+    let rel = PathBuf::from("models").join(task).join(POLICY_FILE);
+    let in_workspace = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..").join(&rel);
+    [rel, in_workspace].into_iter().find(|p| p.is_file())
 }
 
 /// `--time-limit`: a positive, finite number of minutes.

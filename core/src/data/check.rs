@@ -92,9 +92,16 @@ fn object_load_share(world: &World) -> f32 {
     load / (world.model().total_mass() * 9.81)
 }
 
-fn hold(model: &Arc<G1Model>, state: &MotionState, hold_s: f32) -> anyhow::Result<HoldResult> {
-    let cfg = SimConfig::default();
-    let mut world = World::new(model.clone(), &cfg)?;
+/// A world with `cfg` holding the reference state `state` at rest (joint and root velocities
+/// zero, or the clip's joint velocities with `with_joint_velocities`) and its synthesized
+/// object, if the clip has one.
+pub(super) fn world_at(
+    model: &Arc<G1Model>,
+    cfg: &SimConfig,
+    state: &MotionState,
+    with_joint_velocities: bool,
+) -> anyhow::Result<(World, Option<physhsi_motion::objects::ObjectBox>)> {
+    let mut world = World::new(model.clone(), cfg)?;
     let object = match (state.object_kind, state.object) {
         (Some(kind), Some(o)) => object_box(kind, o.pos, &o.rot),
         _ => None,
@@ -104,6 +111,10 @@ fn hold(model: &Arc<G1Model>, state: &MotionState, hold_s: f32) -> anyhow::Resul
     }
     let mut q = [0.0; 29];
     q.copy_from_slice(&state.joint_pos);
+    let mut qd = [0.0; 29];
+    if with_joint_velocities {
+        qd.copy_from_slice(&state.joint_vel);
+    }
     let zero = Vec3::zeros();
     world.write_robot_state(&RobotStateWrite {
         root_pos: state.root_pos,
@@ -111,9 +122,17 @@ fn hold(model: &Arc<G1Model>, state: &MotionState, hold_s: f32) -> anyhow::Resul
         lin_vel: zero,
         ang_vel: zero,
         q,
-        qd: [0.0; 29],
+        qd,
     })?;
     world.reset_delay_buffer();
+    Ok((world, object))
+}
+
+fn hold(model: &Arc<G1Model>, state: &MotionState, hold_s: f32) -> anyhow::Result<HoldResult> {
+    let cfg = SimConfig::default();
+    let (mut world, object) = world_at(model, &cfg, state, false)?;
+    let mut q = [0.0; 29];
+    q.copy_from_slice(&state.joint_pos);
     let action = world.action_for_targets(&q);
     let steps = (hold_s / (cfg.dt * cfg.decimation as f32)).round().max(1.0) as usize;
     let mut drift: f32 = 0.0;

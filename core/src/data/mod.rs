@@ -3,6 +3,7 @@
 
 mod check;
 mod replay;
+mod step_fidelity;
 
 use clap::Subcommand;
 
@@ -17,6 +18,9 @@ pub enum DataCli {
     /// Start the simulator from reference states of every clip, hold the reference pose with PD,
     /// and report per skill how far the pelvis drifts.
     Check(check::CheckArgs),
+    /// Compare a coarser physics step with the release's 5 ms explicit PD law on open-loop
+    /// clip tracking, against the divergence a 1 mrad perturbation causes.
+    StepFidelity(step_fidelity::StepFidelityArgs),
 }
 
 impl DataCli {
@@ -26,6 +30,7 @@ impl DataCli {
             DataCli::Motion(c) => c.run(),
             DataCli::Replay(a) => replay::run(&a),
             DataCli::Check(a) => check::run(&a),
+            DataCli::StepFidelity(a) => step_fidelity::run(&a),
         }
     }
 }

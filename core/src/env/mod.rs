@@ -3,8 +3,9 @@
 //!
 //! Each env owns its world, the task's per-env state and a random stream derived from the run
 //! seed and the env index (ChaCha8 stream = index), so results do not depend on the number of
-//! threads. Blow-ups (a world reporting NaN or absurd states) end the episode with reason
-//! `blow_up`, give no reward and no discriminator frame, are counted, and the env is reset.
+//! threads. Blow-ups (a world reporting NaN or absurd states) truncate the episode with reason
+//! `blow_up` (bootstrapped, not a termination), give no reward and an invalid discriminator
+//! window, are counted, and the env is reset.
 
 mod amp;
 pub mod audit;
@@ -22,7 +23,9 @@ pub use reset::{ResetConfig, default_state, reference_state};
 
 use crate::observe::{PROPRIO_DIM, proprio_schema};
 use crate::task::{NUM_JOINTS, TaskBuild, WeightedReward};
-use physhsi_learn::env::{EnvError, EnvSpec, ObsSchema, Observations, RewardTerm, StepOut, VecEnv};
+use physhsi_learn::env::{
+    EnvError, EnvSpec, EpisodeSummary, ObsSchema, Observations, RewardTerm, StepOut, TerminalObs, VecEnv,
+};
 use physhsi_learn::linalg::Matrix;
 use physhsi_sim::{DomainRandomization, G1Model, SimConfig, World};
 use rand::SeedableRng;
@@ -41,8 +44,13 @@ pub struct EpisodeEnd {
     pub reason: &'static str,
     /// Length in control steps.
     pub steps: u32,
-    /// The task's info values of the final state (e.g. success).
+    /// The task's info values of the final state.
     pub info: Vec<f32>,
+    /// The task's success test on the final state (`None`: the task has none; a blow-up's
+    /// garbage state is never tested).
+    pub success: Option<bool>,
+    /// The episode started from a reference state.
+    pub reference_start: bool,
 }
 
 /// A batch of task environments.
@@ -57,6 +65,9 @@ pub struct TaskVecEnv {
     last_ends: Vec<EpisodeEnd>,
     blowups: u64,
     recording: Option<Recording>,
+    /// Summed slot seconds in physics and in the rest of the step since the last
+    /// [`VecEnv::take_physics_share`].
+    step_seconds: (f64, f64),
 }
 
 /// An MCAP recording of the first envs, one message set per control step (50 Hz).
@@ -96,7 +107,7 @@ impl TaskVecEnv {
             cfg.threads
         };
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
-        let spec = make_spec(&build, &rewards, &cfg, &task_schema, dt);
+        let spec = make_spec(&build, &rewards, &cfg, &task_schema, dt, action_bounds(&model, &sim_cfg));
         let shared = Shared {
             cfg,
             randomization,
@@ -119,6 +130,7 @@ impl TaskVecEnv {
             last_ends: Vec::new(),
             blowups: 0,
             recording: None,
+            step_seconds: (0.0, 0.0),
         })
     }
 
@@ -202,6 +214,12 @@ impl TaskVecEnv {
         self.slots.iter().map(|s| &s.world)
     }
 
+    /// The world of env `i`, mutably: for tools and tests that inject a state between steps
+    /// (the next [`VecEnv::step`] takes it from there).
+    pub fn world_mut(&mut self, i: usize) -> Option<&mut World> {
+        self.slots.get_mut(i).map(|s| &mut s.world)
+    }
+
     /// The snapshot of env `i`.
     pub fn snapshot(&self, i: usize) -> Option<crate::task::Snapshot> {
         self.slots.get(i).map(Slot::snapshot)
@@ -230,12 +248,21 @@ impl TaskVecEnv {
     }
 }
 
+/// The action range that reaches every joint target within the URDF limits:
+/// `(limit − q_default) / action_scale` per joint (the standing default pose).
+fn action_bounds(model: &G1Model, sim: &SimConfig) -> Vec<[f32; 2]> {
+    let q0 = model.default_pose(physhsi_sim::DefaultPose::Standing);
+    let (lo, hi) = (model.lower_limits(), model.upper_limits());
+    (0..NUM_JOINTS).map(|j| [(lo[j] - q0[j]) / sim.action_scale, (hi[j] - q0[j]) / sim.action_scale]).collect()
+}
+
 fn make_spec(
     build: &TaskBuild,
     rewards: &[WeightedReward],
     cfg: &EnvConfig,
     task: &ObsSchema,
     dt: f32,
+    action_bounds: Vec<[f32; 2]>,
 ) -> EnvSpec {
     let mut actor = Vec::new();
     for k in 0..cfg.history_length {
@@ -278,6 +305,7 @@ fn make_spec(
             .collect(),
         info_names,
         dt,
+        action_bounds: Some(action_bounds),
     }
 }
 
@@ -350,6 +378,11 @@ impl VecEnv for TaskVecEnv {
     fn load_state(&mut self, _bytes: &[u8]) -> Result<(), EnvError> {
         Err(EnvError::StateUnsupported("simulated task environments cannot restore a saved state".into()))
     }
+
+    fn take_physics_share(&mut self) -> Option<f64> {
+        let (physics, other) = std::mem::take(&mut self.step_seconds);
+        (physics + other > 0.0).then(|| physics / (physics + other))
+    }
 }
 
 impl TaskVecEnv {
@@ -360,9 +393,11 @@ impl TaskVecEnv {
         let mut rewards = Matrix::zeros(n, terms);
         let mut info = Matrix::zeros(n, info_dim);
         let mut amp = self.spec.amp_obs.as_ref().map(|s| Matrix::zeros(n, s.dim()));
+        let mut amp_valid = Vec::with_capacity(if amp.is_some() { n } else { 0 });
         let mut dones = Vec::with_capacity(n);
         let mut timeouts = Vec::with_capacity(n);
-        let mut terminal = Vec::new();
+        let mut terminal_obs = Vec::new();
+        let mut episodes = Vec::new();
         let mut actor = Vec::with_capacity(n);
         let mut critic = Vec::with_capacity(n);
         self.last_ends.clear();
@@ -371,9 +406,12 @@ impl TaskVecEnv {
             info.row_mut(i).copy_from_slice(&o.info);
             if let Some(m) = amp.as_mut() {
                 m.row_mut(i).copy_from_slice(&o.amp);
+                amp_valid.push(o.amp_valid);
             }
             dones.push(o.done);
             timeouts.push(o.timeout);
+            self.step_seconds.0 += o.physics_s;
+            self.step_seconds.1 += o.other_s;
             if o.reason == Some("blow_up") {
                 self.blowups += 1;
             }
@@ -383,10 +421,19 @@ impl TaskVecEnv {
                     reason,
                     steps: o.episode_steps,
                     info: o.info.clone(),
+                    success: o.success,
+                    reference_start: o.reference_start,
+                });
+                episodes.push(EpisodeSummary {
+                    env: i,
+                    steps: o.episode_steps,
+                    success: o.success,
+                    reference_start: o.reference_start,
+                    reason: reason.to_string(),
                 });
             }
-            if let Some(t) = o.terminal_critic {
-                terminal.push((i, t));
+            if let (Some(a), Some(c)) = (o.terminal_actor, o.terminal_critic) {
+                terminal_obs.push(TerminalObs { env: i, actor: a, critic: c });
             }
             actor.push(o.actor);
             critic.push(o.critic);
@@ -399,8 +446,10 @@ impl TaskVecEnv {
             rewards,
             dones,
             timeouts,
-            terminal_critic_obs: terminal,
+            terminal_obs,
             amp,
+            amp_valid,
+            episodes,
             info,
         }
     }

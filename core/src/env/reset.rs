@@ -3,7 +3,8 @@
 //! Default reset (spec §1.3): root velocities U(±0.5) per component, joints at the default pose
 //! plus U(±0.1), joint velocities 0. Reference state (spec §5.1): the clip's root pose and
 //! joints (+ U(±0.1)), the clip's joint velocities, and root velocities replaced by U(±0.2).
-//! Tasks choose which one to use (hybrid RSI) and where.
+//! Tasks choose which one to use (hybrid RSI) and where. Noisy joints are clipped to the soft
+//! limits (90 % of the range), as the release does.
 
 use crate::task::{JointVec, NUM_JOINTS};
 use physhsi_math::{Quat, Vec3};
@@ -22,11 +23,14 @@ pub struct ResetConfig {
     pub reference_root_velocity: f32,
     /// Joint position offset ~ U(±this) added to the default pose or the clip's joints.
     pub joint_noise: f32,
+    /// The noisy joints are clipped to this fraction of each joint's range about its midpoint
+    /// (the release's soft limits, 0.9; spec §1.3).
+    pub joint_soft_limit: f32,
 }
 
 impl Default for ResetConfig {
     fn default() -> Self {
-        Self { default_root_velocity: 0.5, reference_root_velocity: 0.2, joint_noise: 0.1 }
+        Self { default_root_velocity: 0.5, reference_root_velocity: 0.2, joint_noise: 0.1, joint_soft_limit: 0.9 }
     }
 }
 
@@ -37,13 +41,16 @@ fn uniform_vec(rng: &mut impl Rng, half: f32) -> Vec3 {
     Vec3::new(rng.random_range(-half..=half), rng.random_range(-half..=half), rng.random_range(-half..=half))
 }
 
-fn noisy_joints(base: &[f32], world: &World, half: f32, rng: &mut impl Rng) -> JointVec {
+/// `base` plus U(±`half`) per joint, clipped to the soft range (`soft` of each joint's range
+/// about its midpoint).
+pub fn noisy_joints(base: &[f32], world: &World, half: f32, soft: f32, rng: &mut impl Rng) -> JointVec {
     let model = world.model();
     let (lo, hi) = (model.lower_limits(), model.upper_limits());
     let mut q = [0.0; NUM_JOINTS];
     for j in 0..NUM_JOINTS {
         let noise = if half > 0.0 { rng.random_range(-half..=half) } else { 0.0 };
-        q[j] = (base[j] + noise).clamp(lo[j], hi[j]);
+        let (mid, r) = (0.5 * (lo[j] + hi[j]), 0.5 * soft * (hi[j] - lo[j]));
+        q[j] = (base[j] + noise).clamp(mid - r, mid + r);
     }
     q
 }
@@ -56,7 +63,7 @@ pub fn default_state(
     cfg: &ResetConfig,
     rng: &mut impl Rng,
 ) -> RobotStateWrite {
-    let q = noisy_joints(world.default_pose(), world, cfg.joint_noise, rng);
+    let q = noisy_joints(world.default_pose(), world, cfg.joint_noise, cfg.joint_soft_limit, rng);
     RobotStateWrite {
         root_pos,
         root_rot,
@@ -76,7 +83,7 @@ pub fn reference_state(
     cfg: &ResetConfig,
     rng: &mut impl Rng,
 ) -> RobotStateWrite {
-    let q = noisy_joints(&state.joint_pos, world, cfg.joint_noise, rng);
+    let q = noisy_joints(&state.joint_pos, world, cfg.joint_noise, cfg.joint_soft_limit, rng);
     let mut qd = [0.0; NUM_JOINTS];
     for (d, s) in qd.iter_mut().zip(&state.joint_vel) {
         *d = *s;

@@ -37,6 +37,20 @@ pub struct Shared {
 /// What one slot produced in one step.
 #[derive(Debug, Clone, Default)]
 pub struct SlotOutput {
+    /// The discriminator window shows this episode's own motion (see
+    /// [`physhsi_learn::env::StepOut::amp_valid`]).
+    pub amp_valid: bool,
+    /// Actor observation of the final state, for ended envs (the last valid one after a
+    /// blow-up).
+    pub terminal_actor: Option<Vec<f32>>,
+    /// The task's success test on the final state, for ended envs.
+    pub success: Option<bool>,
+    /// The ended episode started from a reference state.
+    pub reference_start: bool,
+    /// Seconds this step spent in the world's physics substeps.
+    pub physics_s: f64,
+    /// Seconds it spent on everything else (snapshot, observations, rewards, reset).
+    pub other_s: f64,
     /// Actor observation after the step (after the reset for ended envs).
     pub actor: Vec<f32>,
     /// Critic observation, likewise.
@@ -45,7 +59,7 @@ pub struct SlotOutput {
     pub rewards: Vec<f32>,
     /// Episode ended.
     pub done: bool,
-    /// Ended by the time limit.
+    /// Truncated (time limit or blow-up) rather than terminated.
     pub timeout: bool,
     /// Why it ended (`time_out`, a task termination, `blow_up`).
     pub reason: Option<&'static str>,
@@ -75,6 +89,10 @@ pub struct Slot {
     step: u32,
     history: ObsHistory,
     amp: Option<ObsHistory>,
+    /// Discriminator frames pushed since the episode began.
+    amp_frames: usize,
+    /// The observations returned by the last step (a blow-up's terminal observation).
+    last_obs: (Vec<f32>, Vec<f32>),
 }
 
 impl Slot {
@@ -91,6 +109,8 @@ impl Slot {
             step: 0,
             history: ObsHistory::new(shared.cfg.history_length, frame),
             amp,
+            amp_frames: 0,
+            last_obs: (Vec::new(), Vec::new()),
         }
     }
 
@@ -100,6 +120,11 @@ impl Slot {
     }
 
     /// Starts a new episode and returns its first (actor, critic) observation.
+    ///
+    /// The discriminator window keeps the previous episode's frames, as the release does (spec
+    /// §1.5): refilling it with the reset frame would show a frozen pose with non-zero velocity
+    /// that no reference window has (issue 7, F3). Until `amp_window` frames of the new
+    /// episode are in it, the window is reported invalid.
     pub fn reset(&mut self, shared: &Shared) -> anyhow::Result<(Vec<f32>, Vec<f32>)> {
         self.task.reset(&mut self.world, &mut self.rng)?;
         let params = shared.randomization.sample(self.world.model(), &mut self.rng);
@@ -120,9 +145,12 @@ impl Slot {
         if let (Some(window), Some(layout)) = (self.amp.as_mut(), shared.amp_layout.as_ref()) {
             let mut f = vec![0.0; layout.dim()];
             frame_features(layout, &s, self.task.amp_object(&s), &mut f).map_err(anyhow::Error::msg)?;
-            window.reset(&f);
+            window.push(&f);
         }
-        Ok((self.actor_obs(&task_obs, shared), self.critic_obs(&s, shared)))
+        self.amp_frames = 1;
+        let obs = (self.actor_obs(&task_obs, shared), self.critic_obs(&s, shared));
+        self.last_obs = obs.clone();
+        Ok(obs)
     }
 
     /// The newest actor frame (proprioception with noise, plus the task observation when it is
@@ -176,6 +204,10 @@ impl Slot {
 
     /// One control step with `action`; resets the env when the episode ends. With `audit`, the
     /// output keeps the snapshot the rewards were computed on.
+    ///
+    /// A blow-up (a world reporting NaN or absurd states) truncates the episode: no reward, an
+    /// invalid discriminator window, the last valid observations as the terminal ones, and a
+    /// reset — the garbage state is neither a failure the policy is blamed for nor a free exit.
     pub fn step(&mut self, action: &JointVec, shared: &Shared, audit: bool) -> anyhow::Result<SlotOutput> {
         let n_terms = shared.rewards.len();
         let mut out = SlotOutput {
@@ -184,22 +216,30 @@ impl Slot {
             ..SlotOutput::default()
         };
         self.memory.push_action(action);
+        let t_physics = std::time::Instant::now();
         let health = self.world.step(action);
+        out.physics_s = t_physics.elapsed().as_secs_f64();
+        let t_other = std::time::Instant::now();
         let s = self.snapshot();
         let blown = !health.is_ok() || !snapshot_is_finite(&s);
         if blown {
-            // The state is garbage: no reward, no discriminator frame from it, count and reset.
             out.done = true;
+            out.timeout = true;
             out.reason = Some("blow_up");
             out.info[shared.task_info_dim] = 1.0;
             if let Some(window) = self.amp.as_ref() {
                 window.extend_flat(&mut out.amp);
             }
             out.episode_steps = self.step + 1;
+            out.reference_start = self.task.started_from_reference();
+            let (actor, critic) = std::mem::take(&mut self.last_obs);
+            out.terminal_actor = Some(actor);
+            out.terminal_critic = Some(critic);
             self.world.reset_to_default();
             let (actor, critic) = self.reset(shared)?;
             out.actor = actor;
             out.critic = critic;
+            out.other_s = t_other.elapsed().as_secs_f64();
             return Ok(out);
         }
         self.step += 1;
@@ -216,6 +256,8 @@ impl Slot {
             frame_features(layout, &s, self.task.amp_object(&s), &mut f).map_err(anyhow::Error::msg)?;
             window.push(&f);
             window.extend_flat(&mut out.amp);
+            self.amp_frames += 1;
+            out.amp_valid = self.amp_frames >= shared.cfg.amp_window;
         }
         self.task.info(&s, &mut out.info[..shared.task_info_dim]);
         if audit {
@@ -225,20 +267,29 @@ impl Slot {
         let timeout = self.step >= shared.max_steps;
         let (frame, task_obs) = self.actor_frame(&s, shared);
         self.history.push(&frame);
+        // The critic sees the same (possibly stale) feet as the actor: build it before the
+        // step memory moves on (issue 7, F8).
+        let critic = self.critic_obs(&s, shared);
+        let actor = self.actor_obs(&task_obs, shared);
         remember(&mut self.memory, &self.world, &s);
         if termination.is_some() || timeout {
             out.done = true;
             out.timeout = termination.is_none();
             out.reason = Some(termination.unwrap_or("time_out"));
-            out.terminal_critic = Some(self.critic_obs(&s, shared));
+            out.success = self.task.success(&s);
+            out.reference_start = self.task.started_from_reference();
+            out.terminal_actor = Some(actor);
+            out.terminal_critic = Some(critic);
             out.episode_steps = self.step;
             let (actor, critic) = self.reset(shared)?;
             out.actor = actor;
             out.critic = critic;
         } else {
-            out.actor = self.actor_obs(&task_obs, shared);
-            out.critic = self.critic_obs(&s, shared);
+            self.last_obs = (actor.clone(), critic.clone());
+            out.actor = actor;
+            out.critic = critic;
         }
+        out.other_s = t_other.elapsed().as_secs_f64();
         Ok(out)
     }
 }

@@ -2,9 +2,11 @@
 //!
 //! Weights: the paper's table (dof velocity −2e-4, dof acceleration −1e-7, dof position limits
 //! −5.0, dof velocity limits −1e-3, torques −1e-4, torque limits −0.1, action rate −0.03); the
-//! release differs in the torque-limit weight (−0.03 in the HSI tasks) and divides torques by kp
-//! in the torque penalty (spec §4.1). The paper gives no formula for "torques"; the plain Σ τ² is
-//! the paper default and `torques_normalized_by_kp = true` is the release's form.
+//! release differs in the torque-limit weight (−0.03 in the HSI tasks). The paper gives no
+//! formula for "torques"; its weight −1e-4 is the release's, which the release applies to
+//! Σ (τ/kp)² (spec §4.1). Applied to the plain Σ τ² that weight is 400–90 000× stronger per
+//! joint (kp 20–300, issue 7, F4), so both profiles normalize by kp; the plain Σ τ² stays
+//! selectable (`torques_normalized_by_kp = false`).
 
 use crate::profile::Profile;
 use crate::task::{JointVec, NUM_JOINTS, Reward, RewardGroup, Snapshot, WeightedReward};
@@ -36,7 +38,8 @@ pub struct RegularizationConfig {
     pub dof_acc: f32,
     /// Σ τ² (or Σ (τ/kp)²) weight.
     pub torques: f32,
-    /// Divide τ by kp in the torque penalty (release) instead of the plain Σ τ² (paper default).
+    /// Divide τ by kp in the torque penalty (release, and the paper's weight is the release's);
+    /// `false` gives the plain Σ τ².
     pub torques_normalized_by_kp: bool,
     /// Σ (a_{t−1} − a_t)² weight.
     pub action_rate: f32,
@@ -61,7 +64,7 @@ impl RegularizationConfig {
             dof_vel: -2e-4,
             dof_acc: -1e-7,
             torques: -1e-4,
-            torques_normalized_by_kp: false,
+            torques_normalized_by_kp: true,
             action_rate: -0.03,
             dof_pos_limits: -5.0,
             dof_vel_limits: -1e-3,
@@ -72,7 +75,7 @@ impl RegularizationConfig {
         };
         match profile {
             Profile::Paper => paper,
-            Profile::Official => Self { torques_normalized_by_kp: true, torque_limits: -0.03, ..paper },
+            Profile::Official => Self { torque_limits: -0.03, ..paper },
         }
     }
 }
@@ -233,13 +236,15 @@ mod tests {
         s.q[5] = -1.2; // 0.3 beyond
         assert!((value(&cfg, &s, "dof_vel") - (4.0 + 81.0)).abs() < 1e-4);
         assert!((value(&cfg, &s, "dof_acc") - (2500.0 + 202_500.0)).abs() < 1e-1);
-        assert!((value(&cfg, &s, "torques") - 100.0).abs() < 1e-4);
+        // Both profiles: (τ/kp)² = (10/100)² = 0.01 (issue 7, F4); the plain form gives τ² = 100.
+        assert!((value(&cfg, &s, "torques") - 0.01).abs() < 1e-7);
+        let plain = RegularizationConfig { torques_normalized_by_kp: false, ..cfg.clone() };
+        assert!((value(&plain, &s, "torques") - 100.0).abs() < 1e-4);
         assert!((value(&cfg, &s, "action_rate") - 1.0).abs() < 1e-6);
         assert!((value(&cfg, &s, "dof_pos_limits") - 0.35).abs() < 1e-5);
         assert!((value(&cfg, &s, "dof_vel_limits") - 1.0).abs() < 1e-5);
         assert!((value(&cfg, &s, "torque_limits") - 6.0).abs() < 1e-5);
         let official = RegularizationConfig::for_profile(Profile::Official);
-        // Release form: (τ/kp)² = (10/100)² = 0.01.
         assert!((value(&official, &s, "torques") - 0.01).abs() < 1e-7);
     }
 

@@ -2,9 +2,10 @@
 //! end of training and by `physhsi curves <run-dir>` for a run in progress or interrupted.
 //!
 //! Six panels over environment steps: episode return, episode length, the reward channels
-//! (total, env, style), the success fraction of finished episodes, discriminator accuracy and
-//! the sample throughput. A panel whose key is absent from the log (a task without a `success`
-//! info column) is drawn empty with "not logged".
+//! (total, env, style), the success rate of the episodes that ended (those from default starts,
+//! graded by the task's success test as the evaluation does), discriminator accuracy and the
+//! sample throughput. A panel whose key is absent from the log (a task without a success test)
+//! is drawn empty with "not logged".
 
 use anyhow::{Context, bail};
 use plotters::prelude::*;
@@ -36,7 +37,10 @@ const PANELS: [Panel; 6] = [
             Series { label: "style", key: "reward_style" },
         ],
     },
-    Panel { title: "success (per env step)", series: &[Series { label: "success", key: "info.success" }] },
+    Panel {
+        title: "success (episodes from default starts)",
+        series: &[Series { label: "success", key: "success_rate" }],
+    },
     Panel { title: "discriminator accuracy", series: &[Series { label: "accuracy", key: "disc_accuracy" }] },
     Panel { title: "env steps / s", series: &[Series { label: "steps/s", key: "env_steps_per_s" }] },
 ];

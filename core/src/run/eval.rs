@@ -1,8 +1,9 @@
 //! `physhsi run <task> --mode eval`: the paper's success protocol with honest statistics.
 //!
-//! For each of `seeds` seeds, `episodes` episodes are run with the deterministic policy (the
-//! action mean, observation normalizer applied). An episode's outcome is the task's `success`
-//! info value at its final step (for sit_down: seated and aligned when the episode ends).
+//! For each of `seeds` seeds, `episodes` episodes are run with the deterministic policy (an
+//! [`InferencePolicy`]: a policy file or either learner's checkpoint). An episode's outcome is
+//! the task's success test ([`crate::task::TaskEnv::success`]) on its final state (for
+//! sit_down: seated and aligned when the episode ends).
 //! Reported: success rate mean ± std over seeds with a 95 % interval (Student t over seeds),
 //! mean episode length, a histogram of end reasons, and three naturalness measures:
 //! - `disc_feature_nn_distance`: mean distance from each policy discriminator window to its
@@ -23,7 +24,7 @@ use crate::task::Task;
 use physhsi_assets::Assets;
 use physhsi_learn::env::VecEnv;
 use physhsi_learn::linalg::Matrix;
-use physhsi_learn::resume::Checkpoint;
+use physhsi_learn::inference::InferencePolicy;
 use rand::SeedableRng;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -149,7 +150,7 @@ pub fn evaluate(
     plan: &EvalPlan,
 ) -> anyhow::Result<EvalReport> {
     anyhow::ensure!(plan.episodes > 0 && plan.seeds > 0, "--episodes and --seeds must be at least 1");
-    let ck = Checkpoint::load(&plan.checkpoint)?;
+    let policy = InferencePolicy::load(&plan.checkpoint)?;
     std::fs::create_dir_all(&plan.out_dir)?;
     settings.env.num_envs = settings.env.num_envs.min(plan.episodes).max(1);
     let mut per_seed = Vec::new();
@@ -162,10 +163,18 @@ pub fn evaluate(
     let mut blowups = 0;
     let mut expert_windows = None;
     let mut trajectories: Vec<Trajectory> = Vec::new();
+    let bar = std::io::IsTerminal::is_terminal(&std::io::stderr()).then(|| {
+        let b = indicatif::ProgressBar::new((plan.seeds * plan.episodes) as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} episodes {msg}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b
+    });
     for seed in 0..plan.seeds {
         let mut built = build_task(task, &mut settings, assets)?;
         anyhow::ensure!(
-            built.env.spec() == ck.spec,
+            built.env.spec() == policy.spec,
             "checkpoint {} was trained on a different observation/action layout than {task_name} builds now",
             plan.checkpoint.display()
         );
@@ -175,8 +184,7 @@ pub fn evaluate(
         let seed_value = settings.learn.seed.wrapping_add(1000 + seed as u64);
         let mut obs = built.env.reset(seed_value)?;
         let n = built.env.num_envs();
-        let dt = ck.spec.dt;
-        let success_col = ck.spec.info_names.iter().position(|s| s == "success");
+        let dt = policy.spec.dt;
         let mut q_hist: Vec<Vec<[f32; 29]>> = vec![Vec::new(); n];
         let mut prev_feet: Vec<Option<[physhsi_math::Vec3; 2]>> = vec![None; n];
         let mut paths: Vec<Vec<physhsi_math::Vec3>> = vec![Vec::new(); n];
@@ -186,11 +194,7 @@ pub fn evaluate(
         while done_eps < plan.episodes {
             guard += 1;
             anyhow::ensure!(guard < 10_000_000, "evaluation did not finish");
-            let mut a = obs.actor.clone();
-            if let Some(norm) = &ck.state.actor_norm {
-                norm.apply(&mut a);
-            }
-            let actions = ck.learner.ac.act_deterministic(&a)?;
+            let actions = policy.act(&obs.actor)?;
             let out = built.env.step(&actions)?;
             if let Some(amp) = &out.amp {
                 amp_dim = amp.cols;
@@ -238,7 +242,7 @@ pub fn evaluate(
                     break;
                 }
                 q_hist[end.env].clear();
-                let success = success_col.is_some_and(|c| end.info.get(c).copied().unwrap_or(0.0) > 0.5);
+                let success = end.success == Some(true);
                 let path = std::mem::take(&mut paths[end.env]);
                 if let (true, Some((pos, yaw)), false) = (
                     seed == 0 && trajectories.len() < MAX_TRAJECTORIES,
@@ -249,6 +253,10 @@ pub fn evaluate(
                 }
                 prev_feet[end.env] = None;
                 done_eps += 1;
+                if let Some(b) = &bar {
+                    b.inc(1);
+                    b.set_message(format!("seed {seed}: {successes} successes"));
+                }
                 steps_total += end.steps as u64;
                 *reasons.entry(end.reason.to_string()).or_default() += 1;
                 if success {
@@ -270,6 +278,9 @@ pub fn evaluate(
             expert_windows = Some((expert.sample(2048, &mut rng)?, expert.sample(256, &mut rng)?));
         }
     }
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
     let (mean, std, ci) = mean_std_ci(&per_seed);
     let (nn, nn_ref) = match (&expert_windows, amp_dim) {
         (Some((reference, held_out)), d) if d > 0 && !policy_windows.is_empty() => {
@@ -289,7 +300,7 @@ pub fn evaluate(
         success_rate_std: std,
         success_rate_ci95: ci,
         success_rate_per_seed: per_seed,
-        mean_episode_length_s: steps_total as f32 * ck.spec.dt / episodes_total.max(1) as f32,
+        mean_episode_length_s: steps_total as f32 * policy.spec.dt / episodes_total.max(1) as f32,
         end_reasons: reasons,
         naturalness: Naturalness {
             disc_feature_nn_distance: nn,

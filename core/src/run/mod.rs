@@ -1,11 +1,14 @@
 //! Running a task: building its environment from the effective settings, training, evaluation.
 
+pub mod bench;
 mod build;
 pub mod curves;
 pub mod eval;
 mod settings;
 pub mod train;
+mod trainer;
 pub mod trajectories;
 
 pub use build::{BuiltTask, build_task};
 pub use settings::{RunSettings, default_table};
+pub use trainer::Trainer;

@@ -73,7 +73,11 @@ impl RunSettings {
     ) -> Result<Self, ConfigError> {
         let file_table = file.map(config::read_file).transpose()?;
         let profile = config::requested_profile(file_table.as_ref(), sets, fallback)?;
-        let defaults = default_table(task, profile)?;
+        let mut defaults = default_table(task, profile)?;
+        for expr in task.default_overrides(profile) {
+            let (key, value) = config::parse_set(&expr)?;
+            config::merge_strict(&mut defaults, &config::nest(&key, value), "", "the task's defaults")?;
+        }
         let effective = config::layered(defaults, file.zip(file_table.as_ref()), sets)?;
         let rewards: Table = config::section(&effective, "rewards")?;
         Ok(Self {

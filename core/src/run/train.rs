@@ -1,10 +1,12 @@
 //! `physhsi run <task> --mode train`: trains with the generic AMP + PPO runner.
 
-use super::{RunSettings, build_task};
+use super::{RunSettings, Trainer, build_task};
 use crate::task::Task;
 use physhsi_assets::Assets;
-use physhsi_learn::runner::Runner;
 use std::path::{Path, PathBuf};
+
+/// The inference-only policy a finished (or stopped) training run writes into its folder.
+pub const POLICY_FILE: &str = "policy.bin";
 
 /// Where a training run writes and where it starts from.
 #[derive(Debug, Clone)]
@@ -81,11 +83,11 @@ pub fn train(
     let mut runner = match &plan.resume {
         Some(ck) => {
             tracing::info!(checkpoint = %ck.display(), "resuming");
-            Runner::resume(ck, built.env, built.expert, Some(plan.out_dir.clone()))?
+            Trainer::resume(ck, built.env, built.expert, Some(plan.out_dir.clone()))?
         }
-        None => Runner::new(settings.learn.clone(), built.env, built.expert, Some(plan.out_dir.clone()))?,
+        None => Trainer::new(settings.learn.clone(), built.env, built.expert, Some(plan.out_dir.clone()))?,
     };
-    let done = runner.state.iteration;
+    let done = runner.iteration();
     let remaining = iterations.saturating_sub(done);
     tracing::info!(
         envs = runner.env().worlds().count(),
@@ -100,6 +102,14 @@ pub fn train(
         tracing::info!(path = %done.path.display(), messages = done.message_count, "recording written");
     }
     tracing::info!(blowups = runner.env().blowups(), "training finished");
+    let policy = runner.inference_policy();
+    let policy_path = plan.out_dir.join(POLICY_FILE);
+    policy.save(&policy_path)?;
+    tracing::info!(
+        path = %policy_path.display(),
+        kib = policy.parameter_bytes() / 1024,
+        "inference policy written"
+    );
     let png = plan.out_dir.join("learning_curves.png");
     match super::curves::plot_run(&plan.out_dir, &png) {
         Ok(()) => tracing::info!(path = %png.display(), "learning curves written"),

@@ -39,6 +39,14 @@ pub trait Task: Send + Sync {
     /// Builds the task for one run from its effective config section.
     fn build(&self, ctx: &BuildContext<'_>) -> anyhow::Result<TaskBuild>;
 
+    /// `key=value` overrides of other sections' defaults that this task needs under
+    /// `profile` (e.g. the release's per-task style weight `learn.reward.style.value`). They are
+    /// laid over the profile defaults before a config file and `--set`, so users still win.
+    fn default_overrides(&self, profile: Profile) -> Vec<String> {
+        let _ = profile;
+        Vec::new()
+    }
+
     /// `key=value` overrides that turn a training config into the evaluation protocol for
     /// `scenes` (e.g. starts from the default pose, the scene distribution to draw from).
     fn evaluation_overrides(&self, scenes: SceneSet) -> Vec<String> {
@@ -125,4 +133,19 @@ pub trait TaskEnv: Send {
 
     /// Writes the per-step info values named in [`TaskBuild::info_names`].
     fn info(&self, s: &Snapshot, out: &mut [f32]);
+
+    /// The task's success test (paper appendix "Success Rate Evaluation") on the state an
+    /// episode ends in; `None` for a task without one. Training logs and the evaluation grade
+    /// episodes with it.
+    fn success(&self, s: &Snapshot) -> Option<bool> {
+        let _ = s;
+        None
+    }
+
+    /// Whether the running episode started from a reference state (RSI) rather than the
+    /// default start; the training success rate counts only default starts, as the
+    /// evaluation does.
+    fn started_from_reference(&self) -> bool {
+        false
+    }
 }

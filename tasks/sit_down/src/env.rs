@@ -15,8 +15,9 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use std::sync::Arc;
 
-/// Info values sit_down reports every step.
-pub const INFO_NAMES: [&str; 3] = ["success", "chair_distance", "reference_reset"];
+/// Info values sit_down reports every step (success and the start kind are reported per
+/// episode through [`TaskEnv::success`] and [`TaskEnv::started_from_reference`]).
+pub const INFO_NAMES: [&str; 1] = ["chair_distance"];
 
 /// The robot's default start: pelvis above the origin, facing −x (the release's yaw 180°).
 fn default_root(height: f32) -> (Vec3, Quat) {
@@ -169,8 +170,62 @@ impl TaskEnv for SitDownEnv {
     }
 
     fn info(&self, s: &Snapshot, out: &mut [f32]) {
-        out[0] = if self.succeeded(s) { 1.0 } else { 0.0 };
-        out[1] = seat_of(s).map_or(0.0, |(seat, _)| (seat - s.base.pos).xy().norm());
-        out[2] = if self.reference_reset { 1.0 } else { 0.0 };
+        out[0] = seat_of(s).map_or(0.0, |(seat, _)| (seat - s.base.pos).xy().norm());
+    }
+
+    fn success(&self, s: &Snapshot) -> Option<bool> {
+        Some(self.succeeded(s))
+    }
+
+    fn started_from_reference(&self) -> bool {
+        self.reference_reset
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use physhsi_core::Profile;
+    use physhsi_core::task::test_support::resting_snapshot;
+    use physhsi_core::task::{ObjectSnapshot, Pose};
+
+    /// A robot whose pelvis-contact point is `offset` from the centre of a 0.45 m seat facing
+    /// +x, its heading `yaw_deg`.
+    fn seated(offset: Vec3, yaw_deg: f32) -> Snapshot {
+        let mut s = resting_snapshot();
+        let seat = Vec3::new(1.0, 0.5, 0.45);
+        let half = Vec3::new(0.2, 0.2, 0.01);
+        s.objects.push(ObjectSnapshot {
+            name: CHAIR.into(),
+            pose: Pose::new(seat - Vec3::new(0.0, 0.0, half.z), Quat::identity()),
+            lin_vel: Vec3::zeros(),
+            ang_vel: Vec3::zeros(),
+            half_extents: half,
+            enabled: true,
+        });
+        s.base.rot = Quat::from_axis_angle(&nalgebra::Vector3::z_axis(), yaw_deg.to_radians());
+        s.links.pelvis_contact.pos = seat + offset;
+        s.base.pos = s.links.pelvis_contact.pos + Vec3::new(0.0, 0.0, 0.15);
+        s
+    }
+
+    fn env() -> SitDownEnv {
+        SitDownEnv::new(SitDownConfig::for_profile(Profile::Paper), ResetConfig::default(), None)
+    }
+
+    /// The paper's test: base (here the seat-level pelvis-contact point) within 0.1 m of the
+    /// target and the heading within 15° of the chair's.
+    #[test]
+    fn success_needs_the_seat_within_10_cm_and_the_heading_within_15_degrees() {
+        let e = env();
+        assert_eq!(e.success(&seated(Vec3::new(0.05, -0.05, 0.02), 10.0)), Some(true));
+        assert_eq!(e.success(&seated(Vec3::new(0.09, 0.0, 0.0), -14.0)), Some(true));
+        assert_eq!(e.success(&seated(Vec3::new(0.08, 0.0, 0.07), 0.0)), Some(false), "10.6 cm away");
+        assert_eq!(e.success(&seated(Vec3::zeros(), 16.0)), Some(false), "16° off");
+        assert_eq!(e.success(&seated(Vec3::zeros(), 180.0)), Some(false), "facing the chair's back");
+        // A standing robot next to the chair: the contact point is 0.3 m above the seat.
+        assert_eq!(e.success(&seated(Vec3::new(0.0, 0.0, 0.3), 0.0)), Some(false));
+        // No chair in the scene: not a success.
+        assert_eq!(e.success(&resting_snapshot()), Some(false));
     }
 }

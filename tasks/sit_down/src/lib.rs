@@ -40,6 +40,14 @@ impl Task for SitDown {
         Ok(toml::Table::try_from(SitDownConfig::for_profile(profile))?)
     }
 
+    fn default_overrides(&self, profile: Profile) -> Vec<String> {
+        match profile {
+            // The release's sitdown `amp_coef` (spec, Key numbers).
+            Profile::Official => vec!["learn.reward.style.value=0.35".into()],
+            Profile::Paper => Vec::new(),
+        }
+    }
+
     fn evaluation_overrides(&self, scenes: SceneSet) -> Vec<String> {
         // The paper evaluates from the default pose with the chair drawn from `scenes`.
         vec!["task.rsi.reference_probability=0.0".into(), format!("task.scene.mode={}", scenes.as_str())]
@@ -59,7 +67,7 @@ impl Task for SitDown {
         let rsi = RsiSampler::new(&lib, &[("loco", cfg.rsi.loco_weight), ("sitDown", cfg.rsi.sit_weight)])?;
         let motion = Arc::new(Motion { sit_skill: lib.skill_index("sitDown").ok(), rsi, lib: lib.clone() });
         let amp_layout = match ctx.profile {
-            Profile::Paper => AmpLayout::Paper,
+            Profile::Paper => AmpLayout::PAPER_SIT_DOWN,
             Profile::Official => AmpLayout::SIT_DOWN,
         };
         let rewards = vec![

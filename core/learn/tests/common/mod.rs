@@ -6,8 +6,8 @@
 
 use physhsi_learn::config::{CriticKind, LearnConfig, Profile, StyleSchedule};
 use physhsi_learn::{
-    EnvError, EnvSpec, ExpertSource, Matrix, ObsSchema, Observations, RewardGroup, RewardTerm, StepOut,
-    VecEnv,
+    EnvError, EnvSpec, EpisodeSummary, ExpertSource, InferencePolicy, Matrix, ObsSchema, Observations, RewardGroup,
+    RewardTerm, StepOut, TerminalObs, VecEnv,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -120,6 +120,21 @@ impl PointReach {
         }
         Observations { actor, critic }
     }
+}
+
+/// Mean goal distance of `policy` after 24 deterministic steps in 256 fresh envs.
+pub fn reach_distance(policy: &InferencePolicy, asymmetric: bool) -> f32 {
+    let mut env = PointReach::new(256, asymmetric);
+    let mut obs = env.reset(99).expect("reset");
+    for _ in 0..24 {
+        let a = policy.act(&obs.actor).expect("act");
+        obs = env.step(&a).expect("step").obs;
+    }
+    let d = env.final_distance();
+    d.iter().sum::<f32>() / d.len() as f32
+}
+
+impl PointReach {
     /// Current distance of every env to its goal.
     pub fn final_distance(&self) -> Vec<f32> {
         (0..self.n)
@@ -146,6 +161,7 @@ impl VecEnv for PointReach {
             ],
             info_names: vec!["success".into()],
             dt: 0.1,
+            action_bounds: Some(vec![[-1.0, 1.0]; 2]),
         }
     }
     fn num_envs(&self) -> usize {
@@ -163,6 +179,7 @@ impl VecEnv for PointReach {
         let mut rewards = Matrix::zeros(n, 2);
         let mut info = Matrix::zeros(n, 1);
         let (mut dones, mut timeouts, mut terminal) = (vec![false; n], vec![false; n], Vec::new());
+        let mut episodes = Vec::new();
         for e in 0..n {
             let a = actions.row(e);
             let a = [a[0].clamp(-1.0, 1.0), a[1].clamp(-1.0, 1.0)];
@@ -175,7 +192,16 @@ impl VecEnv for PointReach {
             if self.t[e] >= self.horizon {
                 dones[e] = true;
                 timeouts[e] = true;
-                terminal.push((e, self.critic_row(e)));
+                let critic = self.critic_row(e);
+                let ad = if self.asymmetric { 2 } else { 3 };
+                terminal.push(TerminalObs { env: e, actor: critic[..ad].to_vec(), critic });
+                episodes.push(EpisodeSummary {
+                    env: e,
+                    steps: self.horizon as u32,
+                    success: Some(dist < 0.1),
+                    reference_start: false,
+                    reason: "time_out".into(),
+                });
                 self.respawn(e);
             }
         }
@@ -184,8 +210,10 @@ impl VecEnv for PointReach {
             rewards,
             dones,
             timeouts,
-            terminal_critic_obs: terminal,
+            terminal_obs: terminal,
             amp: None,
+            amp_valid: Vec::new(),
+            episodes,
             info,
         })
     }
@@ -273,6 +301,7 @@ impl VecEnv for Circle {
             reward_terms: vec![RewardTerm { name: "effort".into(), group: RewardGroup::Regularization }],
             info_names: vec![],
             dt: DT,
+            action_bounds: Some(vec![[-2.0, 2.0]; 2]),
         }
     }
     fn num_envs(&self) -> usize {
@@ -305,7 +334,8 @@ impl VecEnv for Circle {
             if self.t[e] >= self.horizon {
                 dones[e] = true;
                 timeouts[e] = true;
-                terminal.push((e, self.frame(e).to_vec()));
+                let f = self.frame(e).to_vec();
+                terminal.push(TerminalObs { env: e, actor: f.clone(), critic: f });
                 self.respawn(e);
             }
         }
@@ -314,8 +344,10 @@ impl VecEnv for Circle {
             rewards,
             dones,
             timeouts,
-            terminal_critic_obs: terminal,
+            terminal_obs: terminal,
             amp: Some(amp),
+            amp_valid: vec![true; n],
+            episodes: Vec::new(),
             info: Matrix::zeros(n, 0),
         })
     }
@@ -354,6 +386,12 @@ pub fn circle_config(style: f32, seed: u64) -> LearnConfig {
     c.networks.actor_hidden = vec![64, 64];
     c.networks.critic_hidden = vec![64, 64];
     c.amp.hidden = vec![64, 64];
+    // The toy keeps the release's exploration σ 1.0 and its U(−1, 1) discriminator layers
+    // (the paper profile starts the G1 at σ 0.5 and PyTorch's default init): with PyTorch's
+    // init the toy's style reward is too flat to circulate within 100 iterations (measured
+    // radial 0.31, speed 0.45 against the bounds 0.25).
+    c.networks.init_std = 1.0;
+    c.amp.later_layer_init = Some(1.0);
     c.reward.weights = [("effort".to_string(), 0.01)].into();
     // The toys' weights and return thresholds are per step, not per second.
     c.reward.dt_scaled_weights = false;
@@ -363,12 +401,12 @@ pub fn circle_config(style: f32, seed: u64) -> LearnConfig {
 
 /// Mean radial error |‖p‖ − 1| and speed error |‖v‖ − OMEGA| of the deterministic policy over
 /// steps 10..40 of one episode in 64 fresh envs.
-pub fn circle_errors(policy: &physhsi_learn::policy::ActorCritic, seed: u64) -> (f32, f32) {
+pub fn circle_errors(policy: &InferencePolicy, seed: u64) -> (f32, f32) {
     let mut env = Circle::new(64);
     let mut obs = env.reset(seed).expect("reset");
     let (mut radial, mut speed, mut count) = (0.0f32, 0.0f32, 0.0f32);
     for t in 0..40 {
-        let a = policy.act_deterministic(&obs.actor).expect("act");
+        let a = policy.act(&obs.actor).expect("act");
         let out = env.step(&a).expect("step");
         if t >= 10 {
             for e in 0..env.n {

@@ -9,7 +9,7 @@ use crate::windows::{StretchPer, WindowConfig, WindowSampler};
 fn window_sizes_for_every_layout() {
     let lib = two_skill_lib();
     for (layout, dim) in [
-        (AmpLayout::Paper, 57),
+        (AmpLayout::PAPER_SIT_DOWN, 57),
         (AmpLayout::CarryBox, 60),
         (AmpLayout::SIT_DOWN, 61),
         (AmpLayout::LIE_DOWN, 61),
