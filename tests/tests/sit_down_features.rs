@@ -99,8 +99,13 @@ fn object_features(windows: &Matrix, layout: &AmpLayout) -> Vec<[f32; 3]> {
 }
 
 /// Best accuracy of one threshold on `x` separating `a` (label 1) from `b` (label 0), with
-/// balanced classes, either direction.
+/// balanced classes, either direction. Values are compared at 1 cm resolution: the clamp puts
+/// far objects at 0.7 m in both, but reference windows are interpolated between data frames,
+/// whose clamped directions differ, so they sit a few 10⁻⁵ m below it — a cue no smooth,
+/// gradient-penalized discriminator can use.
 fn threshold_accuracy(a: &[f32], b: &[f32]) -> f32 {
+    let cm = |v: &[f32]| v.iter().map(|x| (x * 100.0).round() / 100.0).collect::<Vec<f32>>();
+    let (a, b) = (&cm(a)[..], &cm(b)[..]);
     let mut cuts: Vec<f32> = a.iter().chain(b).copied().collect();
     cuts.sort_by(f32::total_cmp);
     let mut best = 0.5f32;
@@ -116,7 +121,8 @@ fn threshold_accuracy(a: &[f32], b: &[f32]) -> f32 {
 /// F1, for both profiles' layouts: the object feature of reference windows and of the policy's
 /// windows at the start of training (its reset distribution) share their ranges, and a single
 /// threshold on the horizontal object distance tells them apart for at most 70 % of windows
-/// (measured: unclamped, 10–13 m fake loco targets against training chairs 0.5–7 m, ≈ 80 %).
+/// (measured with the clamp: 63 %; without it the loco clips' fake targets lie 10–13 m away and
+/// no training chair beyond 7.1 m, so one threshold at 8 m separates ≈ 79 %).
 #[test]
 fn reference_and_policy_object_features_overlap() {
     let Some(assets) = physhsi_assets::for_test("reference_and_policy_object_features_overlap") else { return };
@@ -153,6 +159,12 @@ fn reference_and_policy_object_features_overlap() {
                 hi(&reference)
             );
         }
+        let q = |v: &[f32]| {
+            let mut v = v.to_vec();
+            v.sort_by(f32::total_cmp);
+            [0.1, 0.25, 0.5, 0.75, 0.9].map(|p| v[((v.len() - 1) as f32 * p) as usize])
+        };
+        println!("{profile:?}: distance quantiles reference {:?} policy {:?}", q(&dr), q(&dp));
         let acc = threshold_accuracy(&dr, &dp);
         println!("{profile:?}: a threshold on the object distance separates {:.1} % of windows", 100.0 * acc);
         assert!(acc <= 0.7, "{profile:?}: the object distance alone separates {acc} of the windows");

@@ -81,7 +81,7 @@ fn sit_down_trains_reloads_and_evaluates() {
     assert_eq!(reloaded.act(&obs.actor).unwrap().data, act.data, "checkpoint round trip changed the policy");
     assert_eq!(exported.act(&obs.actor).unwrap().data, act.data, "policy export changed the policy");
     // The untrained policy acts differently: the comparison above can fail.
-    let mut settings = small(&["learn.seed=99"]);
+    let mut settings = small(&["learn.seed=99".to_string()]);
     let fresh = build_task(&SitDown, &mut settings, &assets).unwrap();
     let other = Trainer::new(settings.learn.clone(), fresh.env, fresh.expert, None).unwrap().inference_policy();
     assert_ne!(other.act(&obs.actor).unwrap().data, act.data);

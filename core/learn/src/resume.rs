@@ -62,17 +62,7 @@ impl<E: VecEnv> Runner<E> {
         }
         w.f32s(&s.episode_return);
         w.f64s(&s.episode_length.iter().map(|v| *v as f64).collect::<Vec<_>>());
-        match self.env().save_state() {
-            Ok(bytes) => {
-                w.u64(1);
-                w.bytes(&bytes);
-            }
-            Err(EnvError::StateUnsupported(why)) => {
-                tracing::warn!(%why, "env state not saved: a resume re-initialises the envs");
-                w.u64(0);
-            }
-            Err(e) => return Err(LearnError::Env(format!("VecEnv::save_state: {e}"))),
-        }
+        write_env_state(&mut w, self.env())?;
         w.write_atomic(path)
     }
 
@@ -84,32 +74,74 @@ impl<E: VecEnv> Runner<E> {
         out_dir: Option<PathBuf>,
     ) -> Result<Self, LearnError> {
         let ck = Checkpoint::load(path)?;
-        if ck.spec != env.spec() {
-            return Err(LearnError::Checkpoint {
-                path: path.to_path_buf(),
-                message: format!(
-                    "saved for a different env declaration (observation schemas, actions or reward terms differ): saved {:?}, env {:?}",
-                    ck.spec,
-                    env.spec()
-                ),
-            });
-        }
+        check_spec(path, &ck.spec, &env.spec())?;
         let mut state = ck.state;
-        match ck.env_state {
-            None => {
-                tracing::warn!(
-                    "checkpoint has no env state: re-initialising the envs (resume is not bit-exact)"
-                );
-                state.obs = env
-                    .reset(ck.cfg.seed.wrapping_add(state.iteration as u64))
-                    .map_err(|e| LearnError::Env(format!("VecEnv::reset: {e}")))?;
-            }
-            Some(bytes) => {
-                env.load_state(&bytes).map_err(|e| LearnError::Env(format!("VecEnv::load_state: {e}")))?;
-            }
+        if let Some(obs) = restore_env(&mut env, ck.env_state.as_deref(), ck.cfg.seed, state.iteration)? {
+            state.obs = obs;
         }
         Runner::from_parts(ck.cfg, env, expert, ck.learner, state, out_dir)
     }
+}
+
+/// Appends the env's saved state (a flag, then the bytes) to a checkpoint; an env that cannot
+/// save gets the flag 0 and a warning.
+pub(crate) fn write_env_state<E: VecEnv>(w: &mut Writer, env: &E) -> Result<(), LearnError> {
+    match env.save_state() {
+        Ok(bytes) => {
+            w.u64(1);
+            w.bytes(&bytes);
+        }
+        Err(EnvError::StateUnsupported(why)) => {
+            tracing::warn!(%why, "env state not saved: a resume re-initialises the envs");
+            w.u64(0);
+        }
+        Err(e) => return Err(LearnError::Env(format!("VecEnv::save_state: {e}"))),
+    }
+    Ok(())
+}
+
+/// Reads what [`write_env_state`] wrote.
+pub(crate) fn read_env_state(r: &mut Reader<'_>) -> Result<Option<Vec<u8>>, LearnError> {
+    Ok(match r.u64("env state flag")? {
+        0 => None,
+        _ => Some(r.bytes("env state")?),
+    })
+}
+
+/// Puts a resumed env where the checkpoint left it: its saved state, or — for an env that
+/// cannot save one — a fresh reset with `seed + iteration`, whose observations are returned.
+pub(crate) fn restore_env<E: VecEnv>(
+    env: &mut E,
+    saved: Option<&[u8]>,
+    seed: u64,
+    iteration: usize,
+) -> Result<Option<Observations>, LearnError> {
+    match saved {
+        None => {
+            tracing::warn!("checkpoint has no env state: re-initialising the envs (resume is not bit-exact)");
+            let obs = env
+                .reset(seed.wrapping_add(iteration as u64))
+                .map_err(|e| LearnError::Env(format!("VecEnv::reset: {e}")))?;
+            Ok(Some(obs))
+        }
+        Some(bytes) => {
+            env.load_state(bytes).map_err(|e| LearnError::Env(format!("VecEnv::load_state: {e}")))?;
+            Ok(None)
+        }
+    }
+}
+
+/// Fails unless a checkpoint was saved for the env it is resumed with.
+pub(crate) fn check_spec(path: &Path, saved: &EnvSpec, env: &EnvSpec) -> Result<(), LearnError> {
+    if saved != env {
+        return Err(LearnError::Checkpoint {
+            path: path.to_path_buf(),
+            message: format!(
+                "saved for a different env declaration (observation schemas, actions or reward terms differ): saved {saved:?}, env {env:?}"
+            ),
+        });
+    }
+    Ok(())
 }
 
 /// Everything a checkpoint holds, readable without an environment (evaluation, deployment,
@@ -179,10 +211,7 @@ impl Checkpoint {
         };
         let episode_return = r.f32s("episode returns")?;
         let episode_length = r.f64s("episode lengths")?.into_iter().map(|v| v as u64).collect();
-        let env_state = match r.u64("env state flag")? {
-            0 => None,
-            _ => Some(r.bytes("env state")?),
-        };
+        let env_state = read_env_state(&mut r)?;
         r.finish()?;
         let learner = Learner { ac: ActorCritic { actor, std, critic }, disc, opt, lr };
         let state = RunState {

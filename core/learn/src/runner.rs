@@ -58,6 +58,79 @@ pub struct Runner<E: VecEnv> {
     out_dir: Option<PathBuf>,
 }
 
+/// What the shared training loop ([`train_loop`]) needs from a learner's runner.
+pub(crate) trait Iterate {
+    /// Runs one iteration and returns its log.
+    fn iterate(&mut self) -> Result<IterationLog, LearnError>;
+    /// Iterations completed.
+    fn iteration(&self) -> usize;
+    /// Where logs and checkpoints go, if anywhere.
+    fn out_dir(&self) -> Option<&Path>;
+    /// Checkpoint period in iterations (0: only the last).
+    fn save_every(&self) -> usize;
+    /// Writes the checkpoint of the current iteration into `dir`; `last` for the run's final one.
+    fn save(&self, dir: &Path, last: bool) -> Result<(), LearnError>;
+}
+
+/// Runs up to `iterations` iterations: each logged (console, `train.csv`, `train.jsonl`),
+/// a checkpoint every `save_every` and at the end, stopping after the first iteration that
+/// ends past `deadline`.
+pub(crate) fn train_loop<T: Iterate>(
+    t: &mut T,
+    iterations: usize,
+    deadline: Option<Instant>,
+) -> Result<Vec<IterationLog>, LearnError> {
+    let first = t.iteration();
+    let mut logger = match t.out_dir() {
+        Some(d) => Some(IterationLogger::open(d, first, first + iterations)?),
+        None => None,
+    };
+    let mut logs = Vec::with_capacity(iterations);
+    for _ in 0..iterations {
+        let log = t.iterate()?;
+        tracing::info!("{}", log.summary());
+        if let Some(l) = &mut logger {
+            l.write(&log)?;
+        }
+        logs.push(log);
+        let it = t.iteration();
+        let out_of_time = deadline.is_some_and(|d| Instant::now() >= d);
+        let last = it == first + iterations || out_of_time;
+        if let Some(dir) = t.out_dir().map(Path::to_path_buf) {
+            let every = t.save_every();
+            if (every > 0 && it.is_multiple_of(every)) || last {
+                t.save(&dir, last)?;
+            }
+        }
+        if out_of_time {
+            tracing::info!(iteration = it, "time limit reached; stopping");
+            break;
+        }
+    }
+    if let Some(l) = &logger {
+        l.finish();
+    }
+    Ok(logs)
+}
+
+impl<E: VecEnv> Iterate for Runner<E> {
+    fn iterate(&mut self) -> Result<IterationLog, LearnError> {
+        Runner::iterate(self)
+    }
+    fn iteration(&self) -> usize {
+        self.state.iteration
+    }
+    fn out_dir(&self) -> Option<&Path> {
+        self.out_dir.as_deref()
+    }
+    fn save_every(&self) -> usize {
+        self.cfg.save_every
+    }
+    fn save(&self, dir: &Path, _last: bool) -> Result<(), LearnError> {
+        self.save_checkpoint(&dir.join(format!("model_{}.ckpt", self.state.iteration)))
+    }
+}
+
 /// Statistics of one rollout, for the log.
 #[derive(Default)]
 struct RolloutStats {
@@ -236,36 +309,7 @@ impl<E: VecEnv> Runner<E> {
         iterations: usize,
         deadline: Option<std::time::Instant>,
     ) -> Result<Vec<IterationLog>, LearnError> {
-        let first = self.state.iteration;
-        let mut logger = match &self.out_dir {
-            Some(d) => Some(IterationLogger::open(d, first, first + iterations)?),
-            None => None,
-        };
-        let mut logs = Vec::with_capacity(iterations);
-        for _ in 0..iterations {
-            let log = self.iterate()?;
-            tracing::info!("{}", log.summary());
-            if let Some(l) = &mut logger {
-                l.write(&log)?;
-            }
-            logs.push(log);
-            let it = self.state.iteration;
-            let out_of_time = deadline.is_some_and(|d| std::time::Instant::now() >= d);
-            if let Some(dir) = self.out_dir.clone() {
-                let every = self.cfg.save_every;
-                if (every > 0 && it.is_multiple_of(every)) || it == first + iterations || out_of_time {
-                    self.save_checkpoint(&dir.join(format!("model_{it}.ckpt")))?;
-                }
-            }
-            if out_of_time {
-                tracing::info!(iteration = it, "time limit reached; stopping");
-                break;
-            }
-        }
-        if let Some(l) = &logger {
-            l.finish();
-        }
-        Ok(logs)
+        train_loop(self, iterations, deadline)
     }
 
     /// Normalised copies of the current observations (updating the normalizers when `update`).

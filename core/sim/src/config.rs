@@ -78,6 +78,10 @@ pub struct SimConfig {
     pub internal_pgs_iterations: usize,
     /// rapier friction model.
     pub friction_model: FrictionModel,
+    /// Solve friction in rapier's biased (position-correcting) pass too, not only in the relax
+    /// pass (rapier's default: off). Measured on the G1 (issue 8): with 4 solver iterations it
+    /// halves the stance-foot slip of PD-replayed walking.
+    pub friction_in_bias_pass: bool,
     /// Blow-up detection thresholds.
     pub blow_up: BlowUpThresholds,
 }
@@ -105,6 +109,7 @@ impl SimConfig {
             solver_iterations: 1,
             internal_pgs_iterations: 1,
             friction_model: FrictionModel::Simplified,
+            friction_in_bias_pass: false,
             blow_up: BlowUpThresholds::default(),
         }
     }

@@ -196,3 +196,47 @@ fn released_robot_stands_and_feet_carry_its_weight() {
     assert!(upright_s >= 0.5, "fell after {upright_s} s");
     assert!((mean - weight).abs() < 0.1 * weight, "foot force {mean} N vs weight {weight} N");
 }
+
+/// How long the robot stays upright under the passive PD at the default pose (zero actions),
+/// at rest on flat ground, for several solver settings; with the pelvis's xy drift, the mean
+/// stance-foot horizontal speed and the time spent upright. A diagnostic for contact
+/// fidelity, printed with `-- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn passive_standing_time_over_solver_settings() {
+    let Some(m) = model() else { return };
+    for (iters, bias) in [(1, false), (1, true), (2, false), (4, false), (4, true)] {
+        let cfg = SimConfig { solver_iterations: iters, friction_in_bias_pass: bias, ..SimConfig::default() };
+        let mut w = World::new(m.clone(), &cfg).unwrap();
+        let policy_dt = cfg.dt * cfg.decimation as f32;
+        let start = w.robot().root_pos;
+        let mut upright_steps = 0;
+        let (mut slip, mut slip_n) = (0.0f32, 0);
+        let mut feet_prev = [w.link_pose(physhsi_sim::Link::LeftAnklePitch).0, w.link_pose(physhsi_sim::Link::RightAnklePitch).0];
+        for _ in 0..250 {
+            if !w.step(&[0.0; NUM_JOINTS]).is_ok() {
+                break;
+            }
+            let r = w.robot();
+            let (roll, pitch, _) = euler_xyz(&r.root_rot);
+            if !(r.root_pos.z > 0.6 && roll.abs() < 0.5 && pitch.abs() < 0.5) {
+                break;
+            }
+            upright_steps += 1;
+            let feet = [w.link_pose(physhsi_sim::Link::LeftAnklePitch).0, w.link_pose(physhsi_sim::Link::RightAnklePitch).0];
+            for (k, body) in [Body::LeftFoot, Body::RightFoot].into_iter().enumerate() {
+                if w.contact_force(body) > 50.0 {
+                    slip += (feet[k] - feet_prev[k]).xy().norm() / policy_dt;
+                    slip_n += 1;
+                }
+            }
+            feet_prev = feet;
+        }
+        let drift = (w.robot().root_pos - start).xy().norm();
+        println!(
+            "solver iterations {iters}, friction in bias pass {bias}: upright {:.2} s of 5, pelvis xy drift {drift:.3} m, stance-foot slip {:.3} m/s",
+            upright_steps as f32 * policy_dt,
+            slip / slip_n.max(1) as f32
+        );
+    }
+}

@@ -1,8 +1,6 @@
 //! `physhsi run <task> --mode …` and `physhsi config <task>`.
 
-use crate::config::parse_set;
-use crate::profile::Profile;
-use crate::run::RunSettings;
+use crate::run::{ConfigLayers, RunSettings};
 use crate::run::eval::{EvalPlan, evaluate};
 use crate::run::train::{POLICY_FILE, RecordPlan, TrainPlan, latest_checkpoint, train};
 use crate::task::{SceneSet, find_task};
@@ -26,15 +24,9 @@ pub enum Mode {
 pub struct ConfigSource {
     /// The registered task name (see `physhsi list`).
     pub task: String,
-    /// Profile the defaults come from (a config file's `profile` key and `--set profile=` win).
-    #[arg(long, value_enum, default_value_t = Profile::Paper)]
-    pub profile: Profile,
-    /// TOML config file layered over the profile defaults.
-    #[arg(long)]
-    pub config: Option<PathBuf>,
-    /// Override one key: `--set learn.ppo.learning_rate=3e-4` (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub sets: Vec<String>,
+    /// Profile, config file and overrides.
+    #[command(flatten)]
+    pub layers: ConfigLayers,
 }
 
 /// `physhsi config <task>`.
@@ -106,11 +98,7 @@ fn settings(
 ) -> anyhow::Result<(Box<dyn crate::task::Task>, RunSettings)> {
     let registration = find_task(&source.task)?;
     let task = (registration.make)();
-    let mut sets = Vec::new();
-    for s in source.sets.iter().chain(&extra) {
-        sets.push(parse_set(s)?);
-    }
-    let settings = RunSettings::build(&*task, source.profile, source.config.as_deref(), &sets)?;
+    let settings = source.layers.settings(&*task, &extra)?;
     Ok((task, settings))
 }
 

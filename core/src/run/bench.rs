@@ -2,15 +2,12 @@
 //! an output folder) for a fixed number of iterations, reported as env steps/s and the share
 //! of wall time each phase took — the number every throughput change is judged by.
 
-use super::{RunSettings, Trainer, build_task};
-use crate::config::parse_set;
-use crate::profile::Profile;
+use super::{ConfigLayers, Trainer, build_task};
 use crate::task::find_task;
 use physhsi_assets::Assets;
 use physhsi_learn::config::Algorithm;
 use physhsi_learn::logger::TimeSplit;
 use serde::Serialize;
-use std::path::PathBuf;
 
 /// Arguments of `physhsi bench train`.
 #[derive(Debug, Clone, clap::Args)]
@@ -21,15 +18,9 @@ pub struct TrainBenchArgs {
     /// Learner (default: the config's `learn.algorithm`).
     #[arg(long, value_enum)]
     pub algorithm: Option<AlgorithmArg>,
-    /// Profile the defaults come from.
-    #[arg(long, value_enum, default_value_t = Profile::Paper)]
-    pub profile: Profile,
-    /// TOML config layered over the profile defaults.
-    #[arg(long)]
-    pub config: Option<PathBuf>,
-    /// `key=value` overrides (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub sets: Vec<String>,
+    /// Profile, config file and overrides.
+    #[command(flatten)]
+    pub layers: ConfigLayers,
     /// Parallel environments (`env.num_envs`).
     #[arg(long)]
     pub envs: Option<usize>,
@@ -101,24 +92,21 @@ pub fn run(args: &TrainBenchArgs) -> anyhow::Result<TrainBenchReport> {
     anyhow::ensure!(args.iterations > 0, "--iterations must be at least 1");
     let registration = find_task(&args.task)?;
     let task = (registration.make)();
-    let mut sets = Vec::new();
-    for s in &args.sets {
-        sets.push(parse_set(s)?);
-    }
+    let mut extra = Vec::new();
     if let Some(n) = args.envs {
-        sets.push(parse_set(&format!("env.num_envs={n}"))?);
+        extra.push(format!("env.num_envs={n}"));
     }
     if let Some(t) = args.threads {
-        sets.push(parse_set(&format!("env.threads={t}"))?);
+        extra.push(format!("env.threads={t}"));
     }
     if let Some(a) = args.algorithm {
         let name = match a {
             AlgorithmArg::Ppo => "ppo",
             AlgorithmArg::OffPolicy => "off_policy",
         };
-        sets.push(parse_set(&format!("learn.algorithm=\"{name}\""))?);
+        extra.push(format!("learn.algorithm=\"{name}\""));
     }
-    let mut settings = RunSettings::build(&*task, args.profile, args.config.as_deref(), &sets)?;
+    let mut settings = args.layers.settings(&*task, &extra)?;
     let assets = Assets::locate()?;
     let built = build_task(&*task, &mut settings, &assets)?;
     let algorithm = match settings.learn.algorithm {

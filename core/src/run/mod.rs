@@ -10,5 +10,5 @@ mod trainer;
 pub mod trajectories;
 
 pub use build::{BuiltTask, build_task};
-pub use settings::{RunSettings, default_table};
+pub use settings::{ConfigLayers, RunSettings, default_table};
 pub use trainer::Trainer;

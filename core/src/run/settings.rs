@@ -15,6 +15,32 @@ use physhsi_sim::{DomainRandomization, SimConfig};
 use std::path::Path;
 use toml::{Table, Value};
 
+/// Where a run's configuration comes from on the command line: a profile, a file laid over
+/// it, `--set` overrides laid over both.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ConfigLayers {
+    /// Profile the defaults come from (a config file's `profile` key and `--set profile=` win).
+    #[arg(long, value_enum, default_value_t = Profile::Paper)]
+    pub profile: Profile,
+    /// TOML config file layered over the profile defaults.
+    #[arg(long)]
+    pub config: Option<std::path::PathBuf>,
+    /// Override one key: `--set learn.ppo.learning_rate=3e-4` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
+}
+
+impl ConfigLayers {
+    /// The effective settings of `task`, with `extra` `key=value` overrides after the user's.
+    pub fn settings(&self, task: &dyn Task, extra: &[String]) -> anyhow::Result<RunSettings> {
+        let mut sets = Vec::new();
+        for s in self.sets.iter().chain(extra) {
+            sets.push(config::parse_set(s)?);
+        }
+        Ok(RunSettings::build(task, self.profile, self.config.as_deref(), &sets)?)
+    }
+}
+
 /// Every section of a run, deserialized.
 #[derive(Debug, Clone)]
 pub struct RunSettings {

@@ -49,8 +49,14 @@ impl Task for SitDown {
     }
 
     fn evaluation_overrides(&self, scenes: SceneSet) -> Vec<String> {
-        // The paper evaluates from the default pose with the chair drawn from `scenes`.
-        vec!["task.rsi.reference_probability=0.0".into(), format!("task.scene.mode={}", scenes.as_str())]
+        // The paper evaluates from the default pose with the chair drawn from `scenes`. The
+        // start is at rest: the release's random root velocity at a default reset (U(±0.5) m/s
+        // and rad/s) is training-time randomization, not part of the task.
+        vec![
+            "task.rsi.reference_probability=0.0".into(),
+            "env.reset.default_root_velocity=0.0".into(),
+            format!("task.scene.mode={}", scenes.as_str()),
+        ]
     }
 
     fn build(&self, ctx: &BuildContext<'_>) -> anyhow::Result<TaskBuild> {

@@ -10,9 +10,10 @@ use std::path::{Path, PathBuf};
 use crate::checkpoint::{Reader, Writer};
 use crate::config::LearnConfig;
 use crate::discriminator::Discriminator;
-use crate::env::{EnvError, EnvSpec, ExpertSource, Observations, VecEnv};
+use crate::env::{EnvSpec, ExpertSource, Observations, VecEnv};
 use crate::error::LearnError;
 use crate::inference::{ActionHead, InferencePolicy, expect_kind, kind, read_mlp, read_norm, write_mlp, write_norm};
+use crate::resume::{check_spec, read_env_state, restore_env, write_env_state};
 
 use super::critic::{TwinCritic, ValueHead};
 use super::learner::{OffPolicyLearner, OffPolicyOptimizers};
@@ -70,17 +71,7 @@ impl<E: VecEnv> OffPolicyRunner<E> {
         w.f32s(&[s.update_credit, s.disc_credit]);
         w.f32s(&s.episode_return);
         w.f64s(&s.episode_length.iter().map(|v| *v as f64).collect::<Vec<_>>());
-        match self.env().save_state() {
-            Ok(bytes) => {
-                w.u64(1);
-                w.bytes(&bytes);
-            }
-            Err(EnvError::StateUnsupported(why)) => {
-                tracing::warn!(%why, "env state not saved: a resume re-initialises the envs");
-                w.u64(0);
-            }
-            Err(e) => return Err(LearnError::Env(format!("VecEnv::save_state: {e}"))),
-        }
+        write_env_state(&mut w, self.env())?;
         w.write_atomic(path)
     }
 
@@ -107,22 +98,10 @@ impl<E: VecEnv> OffPolicyRunner<E> {
         out_dir: Option<PathBuf>,
     ) -> Result<Self, LearnError> {
         let ck = OffPolicyCheckpoint::load(path)?;
-        if ck.spec != env.spec() {
-            return Err(LearnError::Checkpoint {
-                path: path.to_path_buf(),
-                message: "saved for a different env declaration (observation schemas, actions or reward terms differ)"
-                    .into(),
-            });
-        }
+        check_spec(path, &ck.spec, &env.spec())?;
         let mut state = ck.state;
-        match ck.env_state {
-            None => {
-                tracing::warn!("checkpoint has no env state: re-initialising the envs (resume is not bit-exact)");
-                state.obs = env
-                    .reset(ck.cfg.seed.wrapping_add(state.iteration as u64))
-                    .map_err(|e| LearnError::Env(format!("VecEnv::reset: {e}")))?;
-            }
-            Some(bytes) => env.load_state(&bytes).map_err(|e| LearnError::Env(format!("VecEnv::load_state: {e}")))?,
+        if let Some(obs) = restore_env(&mut env, ck.env_state.as_deref(), ck.cfg.seed, state.iteration)? {
+            state.obs = obs;
         }
         let replay_path = path.with_file_name(super::REPLAY_FILE);
         let buffer = match read_buffer(&replay_path, state.iteration) {
@@ -217,10 +196,7 @@ impl OffPolicyCheckpoint {
         };
         let episode_return = r.f32s("episode returns")?;
         let episode_length = r.f64s("episode lengths")?.into_iter().map(|v| v as u64).collect();
-        let env_state = match r.u64("env state flag")? {
-            0 => None,
-            _ => Some(r.bytes("env state")?),
-        };
+        let env_state = read_env_state(&mut r)?;
         r.finish()?;
         let learner = OffPolicyLearner {
             actor,

@@ -65,6 +65,10 @@ pub struct OffPolicyConfig {
     pub policy_delay: usize,
     /// Actor learning rate.
     pub actor_lr: f32,
+    /// Weight λ of `λ·mean(y²)` added to the actor loss: pulls the squashed action toward 0
+    /// (the default pose) where the critics do not argue otherwise, against the actor running
+    /// to the range ends on an untrained critic (0: off, TD3's objective).
+    pub action_penalty: f32,
     /// Critic learning rate.
     pub critic_lr: f32,
     /// Global gradient-norm clip per network; 0 turns it off.
@@ -111,6 +115,7 @@ impl Default for OffPolicyConfig {
             updates_per_step: 1.0,
             policy_delay: 2,
             actor_lr: 3e-4,
+            action_penalty: 0.0,
             critic_lr: 3e-4,
             max_grad_norm: 0.0,
             target_noise: 0.2,
@@ -140,6 +145,9 @@ impl OffPolicyConfig {
         positive("actor_lr", self.actor_lr)?;
         positive("critic_lr", self.critic_lr)?;
         positive("updates_per_step", self.updates_per_step)?;
+        if !(self.action_penalty >= 0.0 && self.action_penalty.is_finite()) {
+            return Err(LearnError::config(&key("action_penalty"), self.action_penalty, "expected a finite number ≥ 0"));
+        }
         if !(self.tau > 0.0 && self.tau <= 1.0) {
             return Err(LearnError::config(&key("tau"), self.tau, "expected 0 < tau ≤ 1"));
         }

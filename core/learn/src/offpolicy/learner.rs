@@ -185,8 +185,8 @@ impl OffPolicyLearner {
         Ok(Some(CriticStats { loss, q_mean }))
     }
 
-    /// One actor step on `−mean Q(s, tanh(μ(o)))` (the mean of the two critics), then the
-    /// target actor's Polyak step. Returns the loss, `None` when it was not finite.
+    /// One actor step on `−mean Q(s, tanh(μ(o))) + λ·mean(y²)` (the mean of the two critics,
+    /// λ = `action_penalty`), then the target actor's Polyak step. Returns the loss, `None` when it was not finite.
     pub fn actor_step(&mut self, cfg: &OffPolicyConfig, b: &Batch) -> Result<Option<f64>, LearnError> {
         let cache = self.actor.forward(b.actor_obs.clone())?;
         let mut y = cache.output().clone();
@@ -207,6 +207,11 @@ impl OffPolicyLearner {
                 let src = &d_in.row(i)[skip..skip + na];
                 d_y.row_mut(i).iter_mut().zip(src).for_each(|(d, s)| *d += s);
             }
+        }
+        if cfg.action_penalty > 0.0 {
+            let k = cfg.action_penalty / y.data.len().max(1) as f32;
+            loss += y.data.iter().map(|v| (k * v * v) as f64).sum::<f64>();
+            d_y.data.iter_mut().zip(&y.data).for_each(|(d, v)| *d += 2.0 * k * v);
         }
         // Through the squash: ∂y/∂μ = 1 − y².
         d_y.data.iter_mut().zip(&y.data).for_each(|(d, y)| *d *= 1.0 - y * y);

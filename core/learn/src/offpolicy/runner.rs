@@ -21,11 +21,11 @@ use crate::env::{EnvSpec, ExpertSource, Observations, VecEnv};
 use crate::error::LearnError;
 use crate::inference::squash_to_action;
 use crate::linalg::Matrix;
-use crate::logger::{IterationLog, IterationLogger};
+use crate::logger::IterationLog;
 use crate::normalizer::Normalizer;
 use crate::ppo::expert_windows;
 use crate::reward::RewardComposer;
-use crate::runner::{EpisodeStats, PhaseTimer, check_step};
+use crate::runner::{EpisodeStats, Iterate, PhaseTimer, check_step, train_loop};
 
 use super::learner::{Batch, OffPolicyLearner};
 use super::replay::{RowLayout, StepRecord, Transitions};
@@ -216,46 +216,13 @@ impl<E: VecEnv> OffPolicyRunner<E> {
     }
 
     /// As [`OffPolicyRunner::train`], stopping after the first iteration that ends past
-    /// `deadline`, with a checkpoint.
+    /// `deadline`, with a checkpoint (and the replay buffer, when `save_buffer`).
     pub fn train_until(
         &mut self,
         iterations: usize,
         deadline: Option<Instant>,
     ) -> Result<Vec<IterationLog>, LearnError> {
-        let first = self.state.iteration;
-        let mut logger = match &self.out_dir {
-            Some(d) => Some(IterationLogger::open(d, first, first + iterations)?),
-            None => None,
-        };
-        let mut logs = Vec::with_capacity(iterations);
-        for _ in 0..iterations {
-            let log = self.iterate()?;
-            tracing::info!("{}", log.summary());
-            if let Some(l) = &mut logger {
-                l.write(&log)?;
-            }
-            logs.push(log);
-            let it = self.state.iteration;
-            let out_of_time = deadline.is_some_and(|d| Instant::now() >= d);
-            let last = it == first + iterations || out_of_time;
-            if let Some(dir) = self.out_dir.clone() {
-                let every = self.cfg.save_every;
-                if (every > 0 && it.is_multiple_of(every)) || last {
-                    self.save_checkpoint(&dir.join(format!("model_{it}.ckpt")))?;
-                }
-                if last && self.cfg.off_policy.save_buffer {
-                    self.save_buffer(&dir.join(super::REPLAY_FILE))?;
-                }
-            }
-            if out_of_time {
-                tracing::info!(iteration = it, "time limit reached; stopping");
-                break;
-            }
-        }
-        if let Some(l) = &logger {
-            l.finish();
-        }
-        Ok(logs)
+        train_loop(self, iterations, deadline)
     }
 
     fn normalize(&mut self, actor: &mut Matrix, critic: &mut Matrix, update: bool) {
@@ -523,6 +490,28 @@ impl<E: VecEnv> OffPolicyRunner<E> {
         batch.next_actor_obs = nao;
         batch.next_critic_obs = nco;
         Ok(batch)
+    }
+}
+
+impl<E: VecEnv> Iterate for OffPolicyRunner<E> {
+    fn iterate(&mut self) -> Result<IterationLog, LearnError> {
+        OffPolicyRunner::iterate(self)
+    }
+    fn iteration(&self) -> usize {
+        self.state.iteration
+    }
+    fn out_dir(&self) -> Option<&Path> {
+        self.out_dir.as_deref()
+    }
+    fn save_every(&self) -> usize {
+        self.cfg.save_every
+    }
+    fn save(&self, dir: &Path, last: bool) -> Result<(), LearnError> {
+        self.save_checkpoint(&dir.join(format!("model_{}.ckpt", self.state.iteration)))?;
+        if last && self.cfg.off_policy.save_buffer {
+            self.save_buffer(&dir.join(super::REPLAY_FILE))?;
+        }
+        Ok(())
     }
 }
 

@@ -32,6 +32,7 @@ pub(crate) fn integration_parameters(cfg: &SimConfig) -> IntegrationParameters {
         FrictionModel::Simplified => rapier3d::dynamics::FrictionModel::Simplified,
         FrictionModel::Coulomb => rapier3d::dynamics::FrictionModel::Coulomb,
     };
+    p.friction_in_bias_pass = cfg.friction_in_bias_pass;
     p
 }
 
