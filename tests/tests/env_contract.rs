@@ -30,7 +30,8 @@ fn step(env: &mut TaskVecEnv) -> StepOut {
 #[test]
 fn the_discriminator_window_keeps_old_frames_and_is_invalid_until_refilled() {
     // 10-step episodes (0.2 s at 50 Hz), reference starts off so every episode stands.
-    let Some(mut env) = env(Profile::Paper, &["task.episode_length_s=0.2", "task.rsi.reference_probability=0.0"])
+    let Some(mut env) =
+        env(Profile::Paper, &["task.episode_length_s=0.2", "task.rsi.reference_probability=0.0"])
     else {
         return;
     };

@@ -21,8 +21,10 @@ use rand_distr::{Distribution, StandardNormal};
 
 /// Mean per-step reward (and the mean of every weighted term) of the noisy standing policy.
 fn standing_reward(extra: &[&str], steps: usize) -> (f32, Vec<(String, f32)>) {
-    let assets = physhsi_assets::for_test("standing_reward_at_chance_is_not_negative").expect("checked by caller");
-    let mut sets: Vec<_> = ["env.num_envs=16", "env.threads=1"].iter().map(|s| parse_set(s).unwrap()).collect();
+    let assets =
+        physhsi_assets::for_test("standing_reward_at_chance_is_not_negative").expect("checked by caller");
+    let mut sets: Vec<_> =
+        ["env.num_envs=16", "env.threads=1"].iter().map(|s| parse_set(s).unwrap()).collect();
     sets.extend(extra.iter().map(|s| parse_set(s).unwrap()));
     let mut settings = RunSettings::build(&SitDown, Profile::Paper, None, &sets).unwrap();
     let mut built = build_task(&SitDown, &mut settings, &assets).unwrap();
@@ -38,7 +40,12 @@ fn standing_reward(extra: &[&str], steps: usize) -> (f32, Vec<(String, f32)>) {
     let (mut total, mut count) = (0.0f64, 0usize);
     let mut per_term = vec![0.0f64; spec.reward_terms.len()];
     for _ in 0..steps {
-        let data = (0..n * spec.action_dim).map(|_| { let e: f64 = StandardNormal.sample(&mut rng); sigma * e as f32 }).collect();
+        let data = (0..n * spec.action_dim)
+            .map(|_| {
+                let e: f64 = StandardNormal.sample(&mut rng);
+                sigma * e as f32
+            })
+            .collect();
         let out = built.env.step(&Matrix { rows: n, cols: spec.action_dim, data }).unwrap();
         for e in 0..n {
             let terms = out.rewards.row(e);

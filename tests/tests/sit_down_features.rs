@@ -25,7 +25,9 @@ fn settings(profile: Profile, extra: &[&str]) -> RunSettings {
 /// with the data (2 cm).
 #[test]
 fn env_features_equal_the_motion_library_features_of_the_same_state() {
-    let Some(assets) = physhsi_assets::for_test("env_features_equal_the_motion_library_features") else { return };
+    let Some(assets) = physhsi_assets::for_test("env_features_equal_the_motion_library_features") else {
+        return;
+    };
     let s = settings(Profile::Paper, &[]);
     let model = G1Model::load(&assets, &ModelOptions::default()).unwrap();
     let ctx = physhsi_core::task::BuildContext {
@@ -79,7 +81,10 @@ fn env_features_equal_the_motion_library_features_of_the_same_state() {
             "h" | "p_ee_b" | "p_obj_b" => 0.02,
             _ => 1e-4,
         };
-        assert!(*err <= bound, "feature `{name}` differs by {err} between env and motion library (bound {bound})");
+        assert!(
+            *err <= bound,
+            "feature `{name}` differs by {err} between env and motion library (bound {bound})"
+        );
     }
 }
 
@@ -95,7 +100,9 @@ fn object_features(windows: &Matrix, layout: &AmpLayout) -> Vec<[f32; 3]> {
         at += len;
     }
     let off = off.expect("the layout has an object") + windows.cols - frame;
-    (0..windows.rows).map(|i| [windows.row(i)[off], windows.row(i)[off + 1], windows.row(i)[off + 2]]).collect()
+    (0..windows.rows)
+        .map(|i| [windows.row(i)[off], windows.row(i)[off + 1], windows.row(i)[off + 2]])
+        .collect()
 }
 
 /// Best accuracy of one threshold on `x` separating `a` (label 1) from `b` (label 0), with
@@ -125,7 +132,9 @@ fn threshold_accuracy(a: &[f32], b: &[f32]) -> f32 {
 /// no training chair beyond 7.1 m, so one threshold at 8 m separates ≈ 79 %).
 #[test]
 fn reference_and_policy_object_features_overlap() {
-    let Some(assets) = physhsi_assets::for_test("reference_and_policy_object_features_overlap") else { return };
+    let Some(assets) = physhsi_assets::for_test("reference_and_policy_object_features_overlap") else {
+        return;
+    };
     for profile in [Profile::Paper, Profile::Official] {
         let mut s = settings(profile, &["env.num_envs=256", "env.threads=1"]);
         let mut built = build_task(&SitDown, &mut s, &assets).unwrap();

@@ -68,7 +68,8 @@ fn sit_down_trains_reloads_and_evaluates() {
     let built = build_task(&SitDown, &mut settings, &assets).unwrap();
     let mem_dir = tempfile::tempdir().unwrap();
     let mut trainer =
-        Trainer::new(settings.learn.clone(), built.env, built.expert, Some(mem_dir.path().to_path_buf())).unwrap();
+        Trainer::new(settings.learn.clone(), built.env, built.expert, Some(mem_dir.path().to_path_buf()))
+            .unwrap();
     trainer.train_until(3, None).unwrap();
     let in_memory = trainer.inference_policy();
     let reloaded = Checkpoint::load(&mem_dir.path().join("model_3.ckpt")).unwrap().inference_policy();
@@ -83,7 +84,8 @@ fn sit_down_trains_reloads_and_evaluates() {
     // The untrained policy acts differently: the comparison above can fail.
     let mut settings = small(&["learn.seed=99".to_string()]);
     let fresh = build_task(&SitDown, &mut settings, &assets).unwrap();
-    let other = Trainer::new(settings.learn.clone(), fresh.env, fresh.expert, None).unwrap().inference_policy();
+    let other =
+        Trainer::new(settings.learn.clone(), fresh.env, fresh.expert, None).unwrap().inference_policy();
     assert_ne!(other.act(&obs.actor).unwrap().data, act.data);
     // The training run wrote its inference policy too.
     let ck_path = latest_checkpoint(dir.path()).expect("a checkpoint");
@@ -106,7 +108,12 @@ fn sit_down_trains_reloads_and_evaluates() {
     let report = evaluate(&SitDown, "sit_down", settings, &assets, &eval_plan).unwrap();
     assert_eq!(report.success_rate_per_seed.len(), 2);
     let mean = report.success_rate_per_seed.iter().sum::<f32>() / 2.0;
-    assert!((report.success_rate_mean - mean).abs() < 1e-6, "mean {} of {:?}", report.success_rate_mean, report.success_rate_per_seed);
+    assert!(
+        (report.success_rate_mean - mean).abs() < 1e-6,
+        "mean {} of {:?}",
+        report.success_rate_mean,
+        report.success_rate_per_seed
+    );
     assert_eq!(report.end_reasons.values().sum::<usize>(), 8);
     assert!(report.naturalness.disc_feature_nn_distance.is_some_and(f32::is_finite));
     let json: serde_json::Value =

@@ -18,7 +18,8 @@ pub struct Expected {
 }
 
 /// The skill configs of the released tasks (`data/physhsi/config/<name>.yaml`).
-pub const SKILL_CONFIGS: [&str; 6] = ["carrybox", "sitdown", "liedown", "standup", "styleloco_dinosaur", "styleloco_highknee"];
+pub const SKILL_CONFIGS: [&str; 6] =
+    ["carrybox", "sitdown", "liedown", "standup", "styleloco_dinosaur", "styleloco_highknee"];
 
 /// Stable sitting poses the release ships (`stable_sit_pos/*.pt`).
 pub const STABLE_POSES: usize = 136;
@@ -79,7 +80,11 @@ impl Assets {
         let dir = self.stable_sit_dir();
         if expect(&mut out, dir.clone(), "the stable sitting poses folder") {
             let n = std::fs::read_dir(&dir)
-                .map(|d| d.filter_map(Result::ok).filter(|e| e.path().extension().is_some_and(|x| x == "pt")).count())
+                .map(|d| {
+                    d.filter_map(Result::ok)
+                        .filter(|e| e.path().extension().is_some_and(|x| x == "pt"))
+                        .count()
+                })
                 .unwrap_or(0);
             out.push(Expected {
                 path: dir,
@@ -98,7 +103,8 @@ mod tests {
     #[test]
     fn an_empty_folder_misses_the_urdf_configs_and_poses() {
         let dir = tempfile::tempdir().unwrap();
-        let missing: Vec<Expected> = Assets::at(dir.path()).check().into_iter().filter(|e| !e.present).collect();
+        let missing: Vec<Expected> =
+            Assets::at(dir.path()).check().into_iter().filter(|e| !e.present).collect();
         let whats: Vec<&str> = missing.iter().map(|e| e.what.as_str()).collect();
         assert!(whats.iter().any(|w| w.contains("URDF")), "{whats:?}");
         assert!(whats.iter().any(|w| w.contains("`sitdown` skill config")), "{whats:?}");

@@ -242,7 +242,11 @@ mod tests {
     fn initial_logits(cfg: &AmpConfig) -> f64 {
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         let disc = Discriminator::new(cfg, 570, &mut rng);
-        let x = Matrix { rows: 256, cols: 570, data: (0..256 * 570).map(|_| rng.random_range(-1.0f32..1.0)).collect() };
+        let x = Matrix {
+            rows: 256,
+            cols: 570,
+            data: (0..256 * 570).map(|_| rng.random_range(-1.0f32..1.0)).collect(),
+        };
         let l = disc.logits(&x).unwrap();
         l.iter().map(|v| v.abs() as f64).sum::<f64>() / l.len() as f64
     }

@@ -226,7 +226,12 @@ impl InferencePolicy {
         if let ActionHead::Squashed { low, high } = &self.head
             && (low.len() != s.output || high.len() != s.output)
         {
-            return bad(format!("action range has {}/{} entries, the actor {} outputs", low.len(), high.len(), s.output));
+            return bad(format!(
+                "action range has {}/{} entries, the actor {} outputs",
+                low.len(),
+                high.len(),
+                s.output
+            ));
         }
         Ok(())
     }

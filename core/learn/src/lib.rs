@@ -42,13 +42,13 @@ mod gradcheck;
 
 pub use config::{LearnConfig, Profile};
 pub use env::{
-    EnvError, EnvSpec, EpisodeSummary, ExpertSource, ObsSchema, Observations, RewardGroup, RewardTerm, StepOut,
-    TerminalObs, VecEnv,
+    EnvError, EnvSpec, EpisodeSummary, ExpertSource, ObsSchema, Observations, RewardGroup, RewardTerm,
+    StepOut, TerminalObs, VecEnv,
 };
-pub use inference::InferencePolicy;
-pub use offpolicy::OffPolicyRunner;
 pub use error::LearnError;
+pub use inference::InferencePolicy;
 pub use linalg::Matrix;
 pub use logger::IterationLog;
+pub use offpolicy::OffPolicyRunner;
 pub use resume::Checkpoint;
 pub use runner::Runner;

@@ -146,7 +146,13 @@ pub struct TimeSplit {
 impl TimeSplit {
     /// Shares from seconds: the env step's wall time (split by the env's own physics share,
     /// `physics_share` of its work), the learner's and the discriminator's, over `wall`.
-    pub fn from_seconds(wall: f64, env_step: f64, physics_share: f64, learner: f64, discriminator: f64) -> Self {
+    pub fn from_seconds(
+        wall: f64,
+        env_step: f64,
+        physics_share: f64,
+        learner: f64,
+        discriminator: f64,
+    ) -> Self {
         let wall = wall.max(1e-12);
         let sim = env_step * physics_share.clamp(0.0, 1.0);
         let other = (wall - env_step - learner - discriminator).max(0.0);

@@ -256,7 +256,8 @@ impl Learner {
         let shared = cfg.amp.optimizer == DiscOptimizer::Shared;
         let mut disc_ran = false;
         let td = std::time::Instant::now();
-        if let (true, Some(disc), Some(amp), Some(source)) = (shared, &self.disc, &b.amp, expert.as_deref_mut())
+        if let (true, Some(disc), Some(amp), Some(source)) =
+            (shared, &self.disc, &b.amp, expert.as_deref_mut())
         {
             let policy = match replay {
                 Some(r) if r.len > 0 => Some(r.sample(n, rng)),
@@ -322,12 +323,20 @@ impl Learner {
             let policy = match replay {
                 Some(r) if r.len > 0 => r.sample(n, rng),
                 _ if valid.is_empty() => break,
-                _ => amp.gather_rows(&(0..n).map(|_| valid[rng.random_range(0..valid.len())]).collect::<Vec<_>>()),
+                _ => amp.gather_rows(
+                    &(0..n).map(|_| valid[rng.random_range(0..valid.len())]).collect::<Vec<_>>(),
+                ),
             };
             let reference = expert_windows(source, n, amp.cols, rng)?;
             let Some(disc) = &mut self.disc else { break };
             let o = &mut self.opt;
-            match disc.train_step(&mut o.disc_trunk, &mut o.disc_head, reference, policy, cfg.amp.learning_rate)? {
+            match disc.train_step(
+                &mut o.disc_trunk,
+                &mut o.disc_head,
+                reference,
+                policy,
+                cfg.amp.learning_rate,
+            )? {
                 Some(st) => {
                     sum.add(&st);
                     done += 1;
@@ -351,7 +360,6 @@ pub(crate) fn expert_windows(
     Ok(reference)
 }
 impl Learner {
-
     /// Value loss (+ L2C2 value term) gradients of the critic.
     fn critic_grads(
         &self,

@@ -14,7 +14,9 @@ use crate::config::LearnConfig;
 use crate::discriminator::{Discriminator, ReplayBuffer};
 use crate::env::{EnvError, EnvSpec, ExpertSource, Observations, VecEnv};
 use crate::error::LearnError;
-use crate::inference::{ActionHead, InferencePolicy, expect_kind, kind, read_mlp, read_norm, write_mlp, write_norm};
+use crate::inference::{
+    ActionHead, InferencePolicy, expect_kind, kind, read_mlp, read_norm, write_mlp, write_norm,
+};
 use crate::policy::ActorCritic;
 use crate::ppo::{Learner, Optimizers};
 use crate::runner::{RunState, Runner};
@@ -242,7 +244,12 @@ impl<E: VecEnv> Runner<E> {
 }
 
 /// PPO's deterministic policy: the Gaussian's mean, with the actor normalizer.
-fn gaussian_mean_policy(spec: &EnvSpec, cfg: &LearnConfig, learner: &Learner, state: &RunState) -> InferencePolicy {
+fn gaussian_mean_policy(
+    spec: &EnvSpec,
+    cfg: &LearnConfig,
+    learner: &Learner,
+    state: &RunState,
+) -> InferencePolicy {
     InferencePolicy {
         spec: spec.clone(),
         config: cfg.to_toml(),

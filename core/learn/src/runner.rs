@@ -550,12 +550,8 @@ impl<E: VecEnv> Runner<E> {
                 let dim = self.spec.critic_obs.dim();
                 let mut m = Matrix::zeros(timed_out.len(), dim);
                 for (k, &e) in timed_out.iter().enumerate() {
-                    let obs = out
-                        .terminal_obs
-                        .iter()
-                        .find(|t| t.env == e)
-                        .map(|t| &t.critic)
-                        .ok_or_else(|| {
+                    let obs =
+                        out.terminal_obs.iter().find(|t| t.env == e).map(|t| &t.critic).ok_or_else(|| {
                             LearnError::Env(format!(
                                 "VecEnv::step: env {e} timed out but no terminal critic observation was given"
                             ))

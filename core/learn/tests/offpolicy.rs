@@ -64,7 +64,13 @@ fn circle(style: f32) -> (f32, f32) {
     for l in runner.train(50).unwrap().iter().step_by(10) {
         println!(
             "it {:2} style {:.3} D(policy) {:+.3} D(ref) {:+.3} acc {:.2} q {:.2} critic loss {:.3}",
-            l.iteration, l.reward_style, l.disc_logit_policy, l.disc_logit_expert, l.disc_accuracy, l.q_mean, l.value_loss
+            l.iteration,
+            l.reward_style,
+            l.disc_logit_policy,
+            l.disc_logit_expert,
+            l.disc_accuracy,
+            l.q_mean,
+            l.value_loss
         );
     }
     circle_errors(&runner.inference_policy(), 1234)
@@ -74,7 +80,9 @@ fn circle(style: f32) -> (f32, f32) {
 fn off_policy_amp_imitates_the_circle() {
     let (radial, speed) = circle(1.0);
     let (radial0, speed0) = circle(0.0);
-    println!("with style: radial {radial:.3} speed {speed:.3}; without: radial {radial0:.3} speed {speed0:.3}");
+    println!(
+        "with style: radial {radial:.3} speed {speed:.3}; without: radial {radial0:.3} speed {speed0:.3}"
+    );
     assert!(radial < 0.25 && speed < 0.25, "off-policy AMP strays from the circle: {radial}, {speed}");
     assert!(speed0 > 0.5, "without the style reward the policy should not circulate: {speed0}");
 }
@@ -89,7 +97,8 @@ fn comparable(logs: &[IterationLog]) -> String {
 }
 
 fn resume_config() -> LearnConfig {
-    let mut c = toy(circle_config(0.5, 11), CriticHead::Distributional { atoms: 11, v_min: -2.0, v_max: 10.0 });
+    let mut c =
+        toy(circle_config(0.5, 11), CriticHead::Distributional { atoms: 11, v_min: -2.0, v_max: 10.0 });
     c.steps_per_env = 10;
     c.save_every = 0;
     c.off_policy.batch_size = 64;
@@ -100,7 +109,8 @@ fn resume_config() -> LearnConfig {
 #[test]
 fn resume_through_checkpoint_and_buffer_is_bit_exact_and_threads_do_not_matter() {
     let dir = tempfile::tempdir().unwrap();
-    let mut straight = OffPolicyRunner::new(resume_config(), Circle::new(8), Some(Box::new(CircleExpert)), None).unwrap();
+    let mut straight =
+        OffPolicyRunner::new(resume_config(), Circle::new(8), Some(Box::new(CircleExpert)), None).unwrap();
     let all = straight.train(6).unwrap();
     let mut first = OffPolicyRunner::new(
         resume_config(),
@@ -122,7 +132,8 @@ fn resume_through_checkpoint_and_buffer_is_bit_exact_and_threads_do_not_matter()
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| {
             let mut r =
-                OffPolicyRunner::new(resume_config(), Circle::new(8), Some(Box::new(CircleExpert)), None).unwrap();
+                OffPolicyRunner::new(resume_config(), Circle::new(8), Some(Box::new(CircleExpert)), None)
+                    .unwrap();
             comparable(&r.train(3).unwrap())
         })
     };

@@ -212,7 +212,10 @@ fn passive_standing_time_over_solver_settings() {
         let start = w.robot().root_pos;
         let mut upright_steps = 0;
         let (mut slip, mut slip_n) = (0.0f32, 0);
-        let mut feet_prev = [w.link_pose(physhsi_sim::Link::LeftAnklePitch).0, w.link_pose(physhsi_sim::Link::RightAnklePitch).0];
+        let mut feet_prev = [
+            w.link_pose(physhsi_sim::Link::LeftAnklePitch).0,
+            w.link_pose(physhsi_sim::Link::RightAnklePitch).0,
+        ];
         for _ in 0..250 {
             if !w.step(&[0.0; NUM_JOINTS]).is_ok() {
                 break;
@@ -223,7 +226,10 @@ fn passive_standing_time_over_solver_settings() {
                 break;
             }
             upright_steps += 1;
-            let feet = [w.link_pose(physhsi_sim::Link::LeftAnklePitch).0, w.link_pose(physhsi_sim::Link::RightAnklePitch).0];
+            let feet = [
+                w.link_pose(physhsi_sim::Link::LeftAnklePitch).0,
+                w.link_pose(physhsi_sim::Link::RightAnklePitch).0,
+            ];
             for (k, body) in [Body::LeftFoot, Body::RightFoot].into_iter().enumerate() {
                 if w.contact_force(body) > 50.0 {
                     slip += (feet[k] - feet_prev[k]).xy().norm() / policy_dt;

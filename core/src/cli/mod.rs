@@ -124,7 +124,12 @@ fn check_assets(args: AssetsArgs) -> anyhow::Result<()> {
     };
     let report = assets.check();
     let missing: Vec<_> = report.iter().filter(|e| !e.present).collect();
-    println!("{}: {} of {} expected files and folders present", assets.root().display(), report.len() - missing.len(), report.len());
+    println!(
+        "{}: {} of {} expected files and folders present",
+        assets.root().display(),
+        report.len() - missing.len(),
+        report.len()
+    );
     for m in &missing {
         println!("missing: {} ({})", m.path.display(), m.what);
     }

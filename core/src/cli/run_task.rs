@@ -1,8 +1,8 @@
 //! `physhsi run <task> --mode …` and `physhsi config <task>`.
 
-use crate::run::{ConfigLayers, RunSettings};
 use crate::run::eval::{EvalPlan, evaluate};
 use crate::run::train::{POLICY_FILE, RecordPlan, TrainPlan, latest_checkpoint, train};
+use crate::run::{ConfigLayers, RunSettings};
 use crate::task::{SceneSet, find_task};
 use clap::{Args, ValueEnum};
 use physhsi_assets::Assets;

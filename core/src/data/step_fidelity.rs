@@ -210,7 +210,9 @@ pub fn run(args: &StepFidelityArgs) -> anyhow::Result<()> {
         "candidate dt {} s × {} against 0.005 s × 4; medians of pelvis (m) / joint RMS (rad) differences",
         args.dt, args.decimation
     );
-    println!("| skill | rollouts | candidate 0.5 s | floor 0.5 s | candidate 2 s | floor 2 s | failed ref / cand | passes |");
+    println!(
+        "| skill | rollouts | candidate 0.5 s | floor 0.5 s | candidate 2 s | floor 2 s | failed ref / cand | passes |"
+    );
     println!("|---|---|---|---|---|---|---|---|");
     let d = |x: &Divergence| format!("{:.3} / {:.3}", x.pelvis_m, x.joints_rad);
     for s in &summaries {

@@ -253,7 +253,9 @@ impl TaskVecEnv {
 fn action_bounds(model: &G1Model, sim: &SimConfig) -> Vec<[f32; 2]> {
     let q0 = model.default_pose(physhsi_sim::DefaultPose::Standing);
     let (lo, hi) = (model.lower_limits(), model.upper_limits());
-    (0..NUM_JOINTS).map(|j| [(lo[j] - q0[j]) / sim.action_scale, (hi[j] - q0[j]) / sim.action_scale]).collect()
+    (0..NUM_JOINTS)
+        .map(|j| [(lo[j] - q0[j]) / sim.action_scale, (hi[j] - q0[j]) / sim.action_scale])
+        .collect()
 }
 
 fn make_spec(

@@ -30,7 +30,12 @@ pub struct ResetConfig {
 
 impl Default for ResetConfig {
     fn default() -> Self {
-        Self { default_root_velocity: 0.5, reference_root_velocity: 0.2, joint_noise: 0.1, joint_soft_limit: 0.9 }
+        Self {
+            default_root_velocity: 0.5,
+            reference_root_velocity: 0.2,
+            joint_noise: 0.1,
+            joint_soft_limit: 0.9,
+        }
     }
 }
 

@@ -23,8 +23,8 @@ const MAX_TRAJECTORIES: usize = 100;
 use crate::task::Task;
 use physhsi_assets::Assets;
 use physhsi_learn::env::VecEnv;
-use physhsi_learn::linalg::Matrix;
 use physhsi_learn::inference::InferencePolicy;
+use physhsi_learn::linalg::Matrix;
 use rand::SeedableRng;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -166,8 +166,10 @@ pub fn evaluate(
     let bar = std::io::IsTerminal::is_terminal(&std::io::stderr()).then(|| {
         let b = indicatif::ProgressBar::new((plan.seeds * plan.episodes) as u64);
         b.set_style(
-            indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} episodes {msg}")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            indicatif::ProgressStyle::with_template(
+                "{elapsed_precise} [{bar:30}] {pos}/{len} episodes {msg}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
         b
     });

@@ -53,7 +53,11 @@ impl Trainer {
     }
 
     /// Trains up to `iterations` more iterations, stopping after the first one past `deadline`.
-    pub fn train_until(&mut self, iterations: usize, deadline: Option<Instant>) -> anyhow::Result<Vec<IterationLog>> {
+    pub fn train_until(
+        &mut self,
+        iterations: usize,
+        deadline: Option<Instant>,
+    ) -> anyhow::Result<Vec<IterationLog>> {
         Ok(match self {
             Trainer::Ppo(r) => r.train_until(iterations, deadline)?,
             Trainer::OffPolicy(r) => r.train_until(iterations, deadline)?,

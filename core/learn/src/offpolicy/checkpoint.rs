@@ -12,7 +12,9 @@ use crate::config::LearnConfig;
 use crate::discriminator::Discriminator;
 use crate::env::{EnvSpec, ExpertSource, Observations, VecEnv};
 use crate::error::LearnError;
-use crate::inference::{ActionHead, InferencePolicy, expect_kind, kind, read_mlp, read_norm, write_mlp, write_norm};
+use crate::inference::{
+    ActionHead, InferencePolicy, expect_kind, kind, read_mlp, read_norm, write_mlp, write_norm,
+};
 use crate::resume::{check_spec, read_env_state, restore_env, write_env_state};
 
 use super::critic::{TwinCritic, ValueHead};
@@ -114,7 +116,11 @@ impl<E: VecEnv> OffPolicyRunner<E> {
                     critic: spec.critic_obs.dim(),
                     action: spec.action_dim,
                     terms: spec.reward_terms.len(),
-                    amp: if ck.learner.disc.is_some() { spec.amp_obs.as_ref().map_or(0, |s| s.dim()) } else { 0 },
+                    amp: if ck.learner.disc.is_some() {
+                        spec.amp_obs.as_ref().map_or(0, |s| s.dim())
+                    } else {
+                        0
+                    },
                 };
                 let op = &ck.cfg.off_policy;
                 Transitions::with_memory(layout, env.num_envs(), op.buffer_mib, op.n_step + 2)
@@ -139,7 +145,12 @@ fn read_buffer(path: &Path, iteration: usize) -> Result<Transitions, String> {
     Ok(t)
 }
 
-fn squashed_policy(spec: &EnvSpec, cfg: &LearnConfig, l: &OffPolicyLearner, s: &OffPolicyState) -> InferencePolicy {
+fn squashed_policy(
+    spec: &EnvSpec,
+    cfg: &LearnConfig,
+    l: &OffPolicyLearner,
+    s: &OffPolicyState,
+) -> InferencePolicy {
     let (low, high) = action_range(spec, cfg.off_policy.action_limit);
     InferencePolicy {
         spec: spec.clone(),
@@ -180,7 +191,10 @@ impl OffPolicyCheckpoint {
         let head_len = disc.as_ref().map_or(0, |d| d.net.head_range().len());
         let opt = OffPolicyOptimizers {
             actor: r.adam("adam actor", actor.num_params())?,
-            critics: [r.adam("adam critic 1", q[0].num_params())?, r.adam("adam critic 2", q[1].num_params())?],
+            critics: [
+                r.adam("adam critic 1", q[0].num_params())?,
+                r.adam("adam critic 2", q[1].num_params())?,
+            ],
             disc_trunk: r.adam("adam disc trunk", dp - head_len)?,
             disc_head: r.adam("adam disc head", head_len)?,
         };

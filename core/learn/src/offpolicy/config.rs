@@ -146,7 +146,11 @@ impl OffPolicyConfig {
         positive("critic_lr", self.critic_lr)?;
         positive("updates_per_step", self.updates_per_step)?;
         if !(self.action_penalty >= 0.0 && self.action_penalty.is_finite()) {
-            return Err(LearnError::config(&key("action_penalty"), self.action_penalty, "expected a finite number ≥ 0"));
+            return Err(LearnError::config(
+                &key("action_penalty"),
+                self.action_penalty,
+                "expected a finite number ≥ 0",
+            ));
         }
         if !(self.tau > 0.0 && self.tau <= 1.0) {
             return Err(LearnError::config(&key("tau"), self.tau, "expected 0 < tau ≤ 1"));
@@ -154,7 +158,8 @@ impl OffPolicyConfig {
         if !(0.0..1.0).contains(&self.gamma) {
             return Err(LearnError::config(&key("gamma"), self.gamma, "expected 0 ≤ gamma < 1"));
         }
-        for (k, v) in [("n_step", self.n_step), ("batch_size", self.batch_size), ("policy_delay", self.policy_delay)]
+        for (k, v) in
+            [("n_step", self.n_step), ("batch_size", self.batch_size), ("policy_delay", self.policy_delay)]
         {
             if v == 0 {
                 return Err(LearnError::config(&key(k), v, "expected at least 1"));
@@ -169,10 +174,14 @@ impl OffPolicyConfig {
             ));
         }
         if !(self.disc_updates_per_step >= 0.0 && self.disc_updates_per_step.is_finite()) {
-            return Err(LearnError::config(&key("disc_updates_per_step"), self.disc_updates_per_step, "expected ≥ 0"));
+            return Err(LearnError::config(
+                &key("disc_updates_per_step"),
+                self.disc_updates_per_step,
+                "expected ≥ 0",
+            ));
         }
         if let CriticHead::Distributional { atoms, v_min, v_max } = self.head
-            && (atoms < 2 || !(v_max > v_min) || !v_min.is_finite() || !v_max.is_finite())
+            && (atoms < 2 || v_max <= v_min || !v_min.is_finite() || !v_max.is_finite())
         {
             return Err(LearnError::config(
                 &key("head"),
@@ -181,7 +190,11 @@ impl OffPolicyConfig {
             ));
         }
         if !(self.action_limit >= 0.0 && self.action_limit.is_finite()) {
-            return Err(LearnError::config(&key("action_limit"), self.action_limit, "expected a finite number ≥ 0"));
+            return Err(LearnError::config(
+                &key("action_limit"),
+                self.action_limit,
+                "expected a finite number ≥ 0",
+            ));
         }
         if self.buffer_mib == 0 {
             return Err(LearnError::config(&key("buffer_mib"), 0, "expected at least 1 MiB"));

@@ -75,7 +75,13 @@ impl ValueHead {
     /// The regression target of each sample: for a scalar head `G + d·v` with `v` the chosen
     /// target value; for a categorical head the projected distribution of the chosen target
     /// critic. `targets` are the two target critics' outputs on the next state.
-    pub fn target(&self, targets: [&Matrix; 2], returns: &[f32], discounts: &[f32], twin: TwinTarget) -> Matrix {
+    pub fn target(
+        &self,
+        targets: [&Matrix; 2],
+        returns: &[f32],
+        discounts: &[f32],
+        twin: TwinTarget,
+    ) -> Matrix {
         let v = [self.values(targets[0]), self.values(targets[1])];
         let n = returns.len();
         if !self.categorical() {
@@ -251,8 +257,10 @@ mod tests {
     #[test]
     fn categorical_gradients_match_finite_differences() {
         let h = head();
-        let out = Matrix { rows: 2, cols: 5, data: vec![0.1, -0.3, 0.7, 0.2, -1.0, 1.5, 0.0, -0.5, 0.3, 0.9] };
-        let target = Matrix { rows: 2, cols: 5, data: vec![0.0, 0.5, 0.5, 0.0, 0.0, 0.1, 0.2, 0.3, 0.2, 0.2] };
+        let out =
+            Matrix { rows: 2, cols: 5, data: vec![0.1, -0.3, 0.7, 0.2, -1.0, 1.5, 0.0, -0.5, 0.3, 0.9] };
+        let target =
+            Matrix { rows: 2, cols: 5, data: vec![0.0, 0.5, 0.5, 0.0, 0.0, 0.1, 0.2, 0.3, 0.2, 0.2] };
         let (_, g) = h.loss(&out, &target);
         let gq = h.neg_value_grad(&out, 1.0);
         let eps = 1e-3f32;

@@ -93,7 +93,9 @@ struct LearnStats {
 /// clipped to ±`limit` when `limit > 0`.
 pub fn action_range(spec: &EnvSpec, limit: f32) -> (Vec<f32>, Vec<f32>) {
     let (lo, hi): (Vec<f32>, Vec<f32>) = match &spec.action_bounds {
-        Some(b) if b.len() == spec.action_dim => (b.iter().map(|r| r[0]).collect(), b.iter().map(|r| r[1]).collect()),
+        Some(b) if b.len() == spec.action_dim => {
+            (b.iter().map(|r| r[0]).collect(), b.iter().map(|r| r[1]).collect())
+        }
         _ => (vec![-1.0; spec.action_dim], vec![1.0; spec.action_dim]),
     };
     if limit > 0.0 {
@@ -251,7 +253,8 @@ impl<E: VecEnv> OffPolicyRunner<E> {
         let mut ls = LearnStats::default();
         let mut terms_sum = vec![0.0f64; self.spec.reward_terms.len()];
         let mut info_sum = vec![0.0f64; self.spec.info_names.len()];
-        let (mut r_total, mut r_env_sum, mut r_style_sum, mut logit_sum, mut nonfinite) = (0.0, 0.0, 0.0, 0.0, 0u64);
+        let (mut r_total, mut r_env_sum, mut r_style_sum, mut logit_sum, mut nonfinite) =
+            (0.0, 0.0, 0.0, 0.0, 0u64);
         let na = self.spec.action_dim;
         for _ in 0..self.cfg.steps_per_env {
             let tl = Instant::now();
@@ -274,7 +277,8 @@ impl<E: VecEnv> OffPolicyRunner<E> {
             }
             timer.learner += tl.elapsed().as_secs_f64();
             let ts = Instant::now();
-            let mut out = self.env.step(&actions).map_err(|e| LearnError::Env(format!("VecEnv::step: {e}")))?;
+            let mut out =
+                self.env.step(&actions).map_err(|e| LearnError::Env(format!("VecEnv::step: {e}")))?;
             timer.env_step += ts.elapsed().as_secs_f64();
             nonfinite += check_step(&self.spec, &mut out, n)?;
             let td = Instant::now();
@@ -310,7 +314,8 @@ impl<E: VecEnv> OffPolicyRunner<E> {
                     episodes.finish(self.state.episode_return[e], self.state.episode_length[e]);
                     self.state.episode_return[e] = 0.0;
                     self.state.episode_length[e] = 0;
-                    self.state.explore_std[e] = draw_std(self.cfg.off_policy.exploration_std, &mut self.state.rng);
+                    self.state.explore_std[e] =
+                        draw_std(self.cfg.off_policy.exploration_std, &mut self.state.rng);
                 }
             }
             out.episodes.iter().for_each(|ep| episodes.grade(ep));
@@ -367,7 +372,12 @@ impl<E: VecEnv> OffPolicyRunner<E> {
 
     /// The updates owed after one env step: critic steps (with delayed actor steps) and
     /// discriminator steps, by their per-step rates.
-    fn updates(&mut self, ls: &mut LearnStats, timer: &mut PhaseTimer, coefs: (f32, f32)) -> Result<(), LearnError> {
+    fn updates(
+        &mut self,
+        ls: &mut LearnStats,
+        timer: &mut PhaseTimer,
+        coefs: (f32, f32),
+    ) -> Result<(), LearnError> {
         let op = self.cfg.off_policy.clone();
         let started = self.buffer.steps_pushed >= op.learning_starts as u64 && self.buffer.ready(op.n_step);
         if !started {
@@ -416,7 +426,13 @@ impl<E: VecEnv> OffPolicyRunner<E> {
             }
             let reference = expert_windows(source, policy.rows, policy.cols, &mut self.state.rng)?;
             let o = &mut self.learner.opt;
-            match disc.train_step(&mut o.disc_trunk, &mut o.disc_head, reference, policy, self.cfg.amp.learning_rate)? {
+            match disc.train_step(
+                &mut o.disc_trunk,
+                &mut o.disc_head,
+                reference,
+                policy,
+                self.cfg.amp.learning_rate,
+            )? {
                 Some(st) => {
                     ls.disc.add(&st);
                     ls.disc_steps += 1;
@@ -483,7 +499,8 @@ impl<E: VecEnv> OffPolicyRunner<E> {
         }
         let (mut ao, mut co) = (std::mem::take(&mut batch.actor_obs), std::mem::take(&mut batch.critic_obs));
         self.normalize(&mut ao, &mut co, false);
-        let (mut nao, mut nco) = (std::mem::take(&mut batch.next_actor_obs), std::mem::take(&mut batch.next_critic_obs));
+        let (mut nao, mut nco) =
+            (std::mem::take(&mut batch.next_actor_obs), std::mem::take(&mut batch.next_critic_obs));
         self.normalize(&mut nao, &mut nco, false);
         batch.actor_obs = ao;
         batch.critic_obs = co;

@@ -6,8 +6,8 @@
 
 use physhsi_learn::config::{CriticKind, LearnConfig, Profile, StyleSchedule};
 use physhsi_learn::{
-    EnvError, EnvSpec, EpisodeSummary, ExpertSource, InferencePolicy, Matrix, ObsSchema, Observations, RewardGroup,
-    RewardTerm, StepOut, TerminalObs, VecEnv,
+    EnvError, EnvSpec, EpisodeSummary, ExpertSource, InferencePolicy, Matrix, ObsSchema, Observations,
+    RewardGroup, RewardTerm, StepOut, TerminalObs, VecEnv,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
