@@ -43,3 +43,39 @@ fn the_effective_config_switches_with_the_profile() {
     assert!(p.contains("profile = \"paper\"") && o.contains("profile = \"official\""));
     assert!(p.contains("history_length = 5") && o.contains("history_length = 6"), "{p}\n{o}");
 }
+
+/// The policy shipped in the repository (`models/sit_down/policy.bin`).
+fn shipped_policy() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/sit_down/policy.bin")
+}
+
+#[test]
+fn policy_info_describes_the_shipped_policy() {
+    let out = physhsi().args(["policy", "info"]).arg(shipped_policy()).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    // The actor reads sit_down's observation and writes the G1's 29 joint targets.
+    assert!(text.contains("→ 29 ("), "{text}");
+    assert!(text.lines().any(|l| l.trim() == "history[t-0].dof_pos [29]"), "{text}");
+}
+
+#[test]
+fn policy_export_round_trips_and_bad_files_are_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let copy = dir.path().join("copy.bin");
+    let out =
+        physhsi().args(["policy", "export"]).arg(shipped_policy()).arg("--out").arg(&copy).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        std::fs::read(&copy).unwrap(),
+        std::fs::read(shipped_policy()).unwrap(),
+        "export changed the file"
+    );
+
+    let junk = dir.path().join("junk.bin");
+    std::fs::write(&junk, b"not a policy").unwrap();
+    let out = physhsi().args(["policy", "info"]).arg(&junk).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("junk.bin"), "{err}");
+}

@@ -6,7 +6,12 @@
 //! observations and the env state from [`VecEnv::save_state`]. An env that cannot save its
 //! state ([`EnvError::StateUnsupported`]) is re-initialised with `reset(seed + iteration)` on
 //! resume: training continues correctly but not bit-identically.
+//!
+//! A resume continues with the checkpoint's config, or with the caller's current config where
+//! only what [`RESUME_MUTABLE`] names differs (a later curriculum stage: other reward weights,
+//! learning rates); see [`resumed_config`].
 
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 use crate::checkpoint::{Reader, Writer};
@@ -68,9 +73,12 @@ impl<E: VecEnv> Runner<E> {
         w.write_atomic(path)
     }
 
-    /// Resumes from a checkpoint with the given env (of the same declaration) and expert source.
+    /// Resumes from a checkpoint with the given env (of the same declaration) and expert source,
+    /// continuing with `current` instead of the checkpoint's config when given (checked by
+    /// [`resumed_config`]).
     pub fn resume(
         path: &Path,
+        current: Option<LearnConfig>,
         mut env: E,
         expert: Option<Box<dyn ExpertSource>>,
         out_dir: Option<PathBuf>,
@@ -81,8 +89,87 @@ impl<E: VecEnv> Runner<E> {
         if let Some(obs) = restore_env(&mut env, ck.env_state.as_deref(), ck.cfg.seed, state.iteration)? {
             state.obs = obs;
         }
-        Runner::from_parts(ck.cfg, env, expert, ck.learner, state, out_dir)
+        let cfg = resumed_config(path, ck.cfg, current)?;
+        Runner::from_parts(cfg, env, expert, ck.learner, state, out_dir)
     }
+}
+
+/// Keys of the learn config (dotted, with their sub-keys) that a resumed run may change: how
+/// rewards are composed and how fast the learners step. Every other key shapes what the
+/// checkpoint holds (networks, buffers, batch layout, seed) and must equal the checkpoint's.
+pub const RESUME_MUTABLE: &[&str] = &[
+    "iterations",
+    "save_every",
+    "reward",
+    "ppo",
+    "l2c2",
+    "amp.learning_rate",
+    "amp.updates_per_iteration",
+    "amp.batch_size",
+    "amp.logit_reg",
+    "amp.grad_penalty",
+    "amp.weight_decay_trunk",
+    "amp.weight_decay_head",
+];
+
+/// The config a resumed run continues with: the checkpoint's (`saved`) without `current`;
+/// with it, `current`, provided every key outside [`RESUME_MUTABLE`] equals the checkpoint's.
+/// The error names each such key with both values; each changed mutable key is logged.
+pub fn resumed_config(
+    path: &Path,
+    saved: LearnConfig,
+    current: Option<LearnConfig>,
+) -> Result<LearnConfig, LearnError> {
+    let Some(current) = current else { return Ok(saved) };
+    let (old, new) = (flat_config(&saved), flat_config(&current));
+    let keys: BTreeSet<&String> = old.keys().chain(new.keys()).collect();
+    let show = |v: Option<&toml::Value>| v.map_or_else(|| "(absent)".to_string(), |v| v.to_string());
+    let (mut fixed, mut changed) = (Vec::new(), Vec::new());
+    for key in keys {
+        let (a, b) = (old.get(key), new.get(key));
+        if a == b {
+            continue;
+        }
+        let line = format!("learn.{key}: checkpoint {}, now {}", show(a), show(b));
+        let mutable = RESUME_MUTABLE
+            .iter()
+            .any(|p| key == p || key.strip_prefix(p).is_some_and(|r| r.starts_with('.')));
+        if mutable { changed.push(line) } else { fixed.push(line) }
+    }
+    if !fixed.is_empty() {
+        return Err(LearnError::Checkpoint {
+            path: path.to_path_buf(),
+            message: format!(
+                "the run's config differs from the checkpoint's where its saved state depends on it: {}",
+                fixed.join("; ")
+            ),
+        });
+    }
+    current.validate()?;
+    for change in &changed {
+        tracing::warn!(%change, "resuming with a changed setting");
+    }
+    Ok(current)
+}
+
+/// `cfg` as dotted keys and leaf values (arrays are leaves).
+fn flat_config(cfg: &LearnConfig) -> BTreeMap<String, toml::Value> {
+    fn walk(prefix: &str, table: &toml::Table, out: &mut BTreeMap<String, toml::Value>) {
+        for (k, v) in table {
+            let key = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+            match v {
+                toml::Value::Table(t) => walk(&key, t, out),
+                leaf => {
+                    out.insert(key, leaf.clone());
+                }
+            }
+        }
+    }
+    let mut out = BTreeMap::new();
+    if let Ok(toml::Value::Table(t)) = toml::Value::try_from(cfg) {
+        walk("", &t, &mut out);
+    }
+    out
 }
 
 /// Appends the env's saved state (a flag, then the bytes) to a checkpoint; an env that cannot
@@ -258,5 +345,32 @@ fn gaussian_mean_policy(
         head: ActionHead::Linear,
         iteration: state.iteration,
         env_steps: state.env_steps,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_resume_may_change_rewards_and_rates_but_not_what_shapes_the_saved_state() {
+        let path = Path::new("run/model_10.ckpt");
+        let saved = LearnConfig::default();
+        assert_eq!(resumed_config(path, saved.clone(), None).unwrap(), saved);
+
+        let mut stage2 = saved.clone();
+        stage2.reward.task_weight = 4.0;
+        stage2.reward.weights.insert("loco".into(), 0.08);
+        stage2.ppo.desired_kl = 0.02;
+        assert_eq!(resumed_config(path, saved.clone(), Some(stage2.clone())).unwrap(), stage2);
+
+        let mut wider = stage2;
+        wider.networks.actor_hidden = vec![64];
+        wider.amp.replay_capacity = 7;
+        let e = resumed_config(path, saved, Some(wider)).unwrap_err().to_string();
+        assert!(e.contains("model_10.ckpt"), "{e}");
+        assert!(e.contains("learn.networks.actor_hidden: checkpoint [") && e.contains("now [64]"), "{e}");
+        assert!(e.contains("learn.amp.replay_capacity"), "{e}");
+        assert!(!e.contains("task_weight") && !e.contains("desired_kl"), "mutable keys reported: {e}");
     }
 }

@@ -123,7 +123,7 @@ fn resume_through_checkpoint_and_buffer_is_bit_exact_and_threads_do_not_matter()
     let ck = dir.path().join("model_3.ckpt");
     assert!(ck.is_file() && dir.path().join(physhsi_learn::offpolicy::REPLAY_FILE).is_file());
     let mut resumed =
-        OffPolicyRunner::resume(&ck, Circle::new(8), Some(Box::new(CircleExpert)), None).unwrap();
+        OffPolicyRunner::resume(&ck, None, Circle::new(8), Some(Box::new(CircleExpert)), None).unwrap();
     let b = resumed.train(3).unwrap();
     assert_eq!(comparable(&all), comparable(&[a, b].concat()), "resumed training diverged");
     assert_eq!(resumed.learner, straight.learner);

@@ -46,7 +46,8 @@ fn two_k_plus_resumed_two_k_steps_equal_four_k_steps_bit_for_bit() {
     assert_eq!(first.state.env_steps, 2000);
     drop(first);
     let ckpt = dir.path().join("model_10.ckpt");
-    let mut resumed = Runner::resume(&ckpt, Circle::new(8), Some(Box::new(CircleExpert)), None).unwrap();
+    let mut resumed =
+        Runner::resume(&ckpt, None, Circle::new(8), Some(Box::new(CircleExpert)), None).unwrap();
     let tail = resumed.train(10).unwrap();
 
     assert!(
@@ -76,20 +77,24 @@ fn damaged_or_foreign_checkpoints_are_rejected_with_clear_errors() {
     assert!(ck.learner == runner.learner && ck.state == runner.state && ck.env_state.is_some());
     let bytes = std::fs::read(&path).unwrap();
 
-    let err = Runner::resume(&path, PointReach::new(8, false), None, None).err().unwrap().to_string();
+    let err = Runner::resume(&path, None, PointReach::new(8, false), None, None).err().unwrap().to_string();
     assert!(err.contains("different env declaration"), "{err}");
 
     std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
-    let err =
-        Runner::resume(&path, Circle::new(8), Some(Box::new(CircleExpert)), None).err().unwrap().to_string();
+    let err = Runner::resume(&path, None, Circle::new(8), Some(Box::new(CircleExpert)), None)
+        .err()
+        .unwrap()
+        .to_string();
     assert!(err.contains("truncated") && err.contains("c.ckpt"), "{err}");
 
     let mut flipped = bytes.clone();
     let last = flipped.len() - 1;
     flipped[last] ^= 0x40;
     std::fs::write(&path, &flipped).unwrap();
-    let err =
-        Runner::resume(&path, Circle::new(8), Some(Box::new(CircleExpert)), None).err().unwrap().to_string();
+    let err = Runner::resume(&path, None, Circle::new(8), Some(Box::new(CircleExpert)), None)
+        .err()
+        .unwrap()
+        .to_string();
     assert!(err.contains("checksum"), "{err}");
 }
 

@@ -238,11 +238,14 @@ fn passive_standing_time_over_solver_settings() {
             }
             feet_prev = feet;
         }
-        let drift = (w.robot().root_pos - start).xy().norm();
+        let end = w.robot();
+        let drift = (end.root_pos - start).xy().norm();
+        let (roll, pitch, _) = euler_xyz(&end.root_rot);
         println!(
-            "solver iterations {iters}, friction in bias pass {bias}: upright {:.2} s of 5, pelvis xy drift {drift:.3} m, stance-foot slip {:.3} m/s",
+            "solver iterations {iters}, friction in bias pass {bias}: upright {:.2} s of 5, pelvis xy drift {drift:.3} m, stance-foot slip {:.3} m/s; at the end pelvis z {:.3} m, roll {roll:+.2}, pitch {pitch:+.2} rad",
             upright_steps as f32 * policy_dt,
-            slip / slip_n.max(1) as f32
+            slip / slip_n.max(1) as f32,
+            end.root_pos.z
         );
     }
 }

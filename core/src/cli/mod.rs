@@ -38,7 +38,8 @@ pub enum Command {
     /// replay, check.
     #[command(subcommand)]
     Data(crate::data::DataCli),
-    /// Draw a training run's learning curves (`<run-dir>/train.jsonl`) into a PNG.
+    /// Draw a training run's learning curves (`<run-dir>/train.jsonl`) into a PNG and print its
+    /// milestones (env steps and minutes to first success and to 10 / 25 / 50 % success).
     Curves(CurvesArgs),
     /// Perception: the localization study and the offline replay of robot logs.
     #[command(subcommand)]
@@ -46,6 +47,28 @@ pub enum Command {
     /// Check a shared-data folder (default: `$PHYSHSI_ASSETS`, else `../shared`) and name what
     /// is missing; exits 1 when anything is.
     Assets(AssetsArgs),
+    /// Trained policies: export the inference-only part of a checkpoint, describe a policy.
+    #[command(subcommand)]
+    Policy(PolicyCommand),
+}
+
+/// `physhsi policy …`.
+#[derive(Debug, Subcommand)]
+pub enum PolicyCommand {
+    /// Write the inference-only policy (actor, observation normalizer, action mapping, the
+    /// run's config) of a policy file or either learner's checkpoint.
+    Export {
+        /// Policy file or training checkpoint.
+        input: std::path::PathBuf,
+        /// Output policy file.
+        #[arg(long)]
+        out: std::path::PathBuf,
+    },
+    /// Print what a policy file or checkpoint holds: layout, size, training extent.
+    Info {
+        /// Policy file or training checkpoint.
+        input: std::path::PathBuf,
+    },
 }
 
 /// Arguments of `physhsi assets`.
@@ -64,6 +87,9 @@ pub struct CurvesArgs {
     /// Output PNG (default `<run-dir>/learning_curves.png`).
     #[arg(long)]
     pub out: Option<std::path::PathBuf>,
+    /// Default-start episodes a success rate is measured over for the milestones table.
+    #[arg(long, default_value_t = 200)]
+    pub window: u64,
 }
 
 /// Parses the process arguments, runs the command and returns the exit status.
@@ -108,13 +134,60 @@ fn execute(command: Command) -> anyhow::Result<()> {
         Command::Data(d) => d.run(),
         Command::Perception(p) => p.run(),
         Command::Assets(a) => check_assets(a),
+        Command::Policy(p) => policy_command(p),
         Command::Curves(c) => {
             let out = c.out.unwrap_or_else(|| c.run_dir.join("learning_curves.png"));
             crate::run::curves::plot_run(&c.run_dir, &out)?;
             println!("{}", out.display());
+            let rows = crate::run::curves::read_log(&c.run_dir.join("train.jsonl"))?;
+            let report =
+                crate::run::milestones::milestones(&rows, &crate::run::milestones::DEFAULT_RATES, c.window)?;
+            println!("{}", report.markdown(c.window));
             Ok(())
         }
     }
+}
+
+fn policy_command(command: PolicyCommand) -> anyhow::Result<()> {
+    use physhsi_learn::inference::{ActionHead, InferencePolicy};
+    match command {
+        PolicyCommand::Export { input, out } => {
+            let policy = InferencePolicy::load(&input)?;
+            policy.save(&out)?;
+            println!(
+                "{}: iteration {}, {} env steps, actor {} KiB",
+                out.display(),
+                policy.iteration,
+                policy.env_steps,
+                policy.parameter_bytes() / 1024
+            );
+        }
+        PolicyCommand::Info { input } => {
+            let p = InferencePolicy::load(&input)?;
+            let spec = p.actor.spec();
+            let head = match p.head {
+                ActionHead::Linear => "linear (the Gaussian mean)",
+                ActionHead::Squashed { .. } => "squashed onto the action bounds",
+            };
+            println!("{}", input.display());
+            println!("  trained: {} iterations, {} env steps", p.iteration, p.env_steps);
+            println!(
+                "  actor: {} → {:?} → {} ({:?}), {} parameters ({} KiB), output {head}",
+                spec.input,
+                spec.hidden,
+                spec.output,
+                spec.activation,
+                p.actor.num_params(),
+                p.parameter_bytes() / 1024
+            );
+            println!("  observation normalizer: {}", if p.normalizer.is_some() { "yes" } else { "no" });
+            println!("  actor observation ({} values):", p.spec.actor_obs.dim());
+            for s in &p.spec.actor_obs.slices {
+                println!("    {} [{}]", s.name, s.len);
+            }
+        }
+    }
+    Ok(())
 }
 
 fn check_assets(args: AssetsArgs) -> anyhow::Result<()> {

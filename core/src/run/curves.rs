@@ -4,8 +4,8 @@
 //! Six panels over environment steps: episode return, episode length, the reward channels
 //! (total, env, style), the success rate of the episodes that ended (those from default starts,
 //! graded by the task's success test as the evaluation does), discriminator accuracy and the
-//! sample throughput. A panel whose key is absent from the log (a task without a success test)
-//! is drawn empty with "not logged".
+//! sample throughput, each a trailing mean over 25 iterations. A panel whose key is absent
+//! from the log (a task without a success test) is drawn empty with "not logged".
 
 use anyhow::{Context, bail};
 use plotters::prelude::*;
@@ -46,7 +46,7 @@ const PANELS: [Panel; 6] = [
 ];
 
 /// The log's rows as JSON values; a line that is not JSON names the file and the line.
-fn read_log(path: &Path) -> anyhow::Result<Vec<serde_json::Value>> {
+pub(crate) fn read_log(path: &Path) -> anyhow::Result<Vec<serde_json::Value>> {
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     text.lines()
         .enumerate()
@@ -66,6 +66,26 @@ fn lookup(row: &serde_json::Value, key: &str) -> Option<f64> {
 /// `(env_steps, value)` points of one key over the rows.
 fn points(rows: &[serde_json::Value], key: &str) -> Vec<(f64, f64)> {
     rows.iter().filter_map(|r| Some((lookup(r, "env_steps")?, lookup(r, key)?))).collect()
+}
+
+/// Iterations a plotted value is averaged over (a trailing mean): single iterations hold a few
+/// dozen episodes, too few to read a trend from.
+const SMOOTHING: usize = 25;
+
+/// The trailing mean of each point's value over the last `window` points (fewer at the start).
+fn smoothed(points: &[(f64, f64)], window: usize) -> Vec<(f64, f64)> {
+    let mut sum = 0.0;
+    points
+        .iter()
+        .enumerate()
+        .map(|(i, &(x, y))| {
+            sum += y;
+            if i >= window {
+                sum -= points[i - window].1;
+            }
+            (x, sum / (i + 1).min(window) as f64)
+        })
+        .collect()
 }
 
 /// Draws the learning curves of `run_dir/train.jsonl` into `out` (through a temporary file).
@@ -90,13 +110,15 @@ fn draw_panel(
     panel: &Panel,
     rows: &[serde_json::Value],
 ) -> Result<(), physhsi_files::DrawError> {
-    let data: Vec<Vec<(f64, f64)>> = panel.series.iter().map(|s| points(rows, s.key)).collect();
+    let data: Vec<Vec<(f64, f64)>> =
+        panel.series.iter().map(|s| smoothed(&points(rows, s.key), SMOOTHING)).collect();
     let all = data.iter().flatten();
     let (x0, x1) = all.clone().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
     let (y0, y1) = all.fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.1), b.max(p.1)));
     let empty = data.iter().all(|d| d.is_empty());
     let (x0, x1) = if empty || x1 <= x0 { (0.0, 1.0) } else { (x0, x1) };
-    let pad = if empty { 1.0 } else { ((y1 - y0) * 0.05).max(1e-6) };
+    // A flat series gets a visible band around it (a constant 0 % success, say).
+    let pad = if empty { 1.0 } else { ((y1 - y0) * 0.05).max(0.05 * y0.abs().max(y1.abs())).max(0.05) };
     let (y0, y1) = if empty { (0.0, 1.0) } else { (y0 - pad, y1 + pad) };
     let caption = if empty { format!("{} (not logged)", panel.title) } else { panel.title.to_string() };
     let mut chart = ChartBuilder::on(area)
@@ -105,11 +127,18 @@ fn draw_panel(
         .x_label_area_size(35)
         .y_label_area_size(60)
         .build_cartesian_2d(x0..x1, y0..y1)?;
-    chart.configure_mesh().x_desc("env steps").x_label_formatter(&|x| format!("{:.2e}", x)).draw()?;
+    chart
+        .configure_mesh()
+        .x_desc("env steps")
+        .x_label_formatter(&|x| format!("{:.2e}", x))
+        .y_label_formatter(&|y| if y.abs() < 10.0 { format!("{y:.2}") } else { format!("{y:.0}") })
+        .draw()?;
     for (i, (series, pts)) in panel.series.iter().zip(data).enumerate() {
         let colour = Palette99::pick(i).to_rgba();
+        // Held inside the panel: plotters does not clip a line to its chart.
+        let inside = pts.into_iter().map(|(x, y)| (x, y.clamp(y0, y1)));
         chart
-            .draw_series(LineSeries::new(pts, colour.stroke_width(2)))?
+            .draw_series(LineSeries::new(inside, colour.stroke_width(2)))?
             .label(series.label)
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 15, y)], colour));
     }
@@ -131,6 +160,13 @@ mod tests {
         assert_eq!(lookup(&row, "kl"), None);
         assert_eq!(lookup(&row, "missing.key"), None);
         assert_eq!(points(&[row], "info.success"), vec![(10.0, 0.25)]);
+    }
+
+    #[test]
+    fn smoothing_is_a_trailing_mean_that_starts_short() {
+        let pts = [(0.0, 1.0), (1.0, 3.0), (2.0, 5.0), (3.0, 7.0)];
+        assert_eq!(smoothed(&pts, 2), vec![(0.0, 1.0), (1.0, 2.0), (2.0, 4.0), (3.0, 6.0)]);
+        assert_eq!(smoothed(&pts, 10)[3], (3.0, 4.0));
     }
 
     #[test]

@@ -4,6 +4,7 @@ pub mod bench;
 mod build;
 pub mod curves;
 pub mod eval;
+pub mod milestones;
 mod settings;
 pub mod train;
 mod trainer;

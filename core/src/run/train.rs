@@ -83,7 +83,13 @@ pub fn train(
     let mut runner = match &plan.resume {
         Some(ck) => {
             tracing::info!(checkpoint = %ck.display(), "resuming");
-            Trainer::resume(ck, built.env, built.expert, Some(plan.out_dir.clone()))?
+            Trainer::resume(
+                ck,
+                Some(settings.learn.clone()),
+                built.env,
+                built.expert,
+                Some(plan.out_dir.clone()),
+            )?
         }
         None => Trainer::new(settings.learn.clone(), built.env, built.expert, Some(plan.out_dir.clone()))?,
     };

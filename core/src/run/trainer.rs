@@ -35,19 +35,24 @@ impl Trainer {
         })
     }
 
-    /// Resumes from a checkpoint of either learner (the file says which).
+    /// Resumes from a checkpoint of either learner (the file says which), with the checkpoint's
+    /// config or, when given, `current` (which may differ from it only in the keys
+    /// `physhsi_learn::resume::RESUME_MUTABLE` names).
     pub fn resume(
         checkpoint: &Path,
+        current: Option<LearnConfig>,
         env: TaskVecEnv,
         expert: Option<Box<dyn ExpertSource>>,
         out_dir: Option<PathBuf>,
     ) -> anyhow::Result<Self> {
         let mut r = physhsi_learn::checkpoint::Reader::open(checkpoint)?;
         Ok(match r.str("kind")?.as_str() {
-            kind::PPO_CHECKPOINT => Trainer::Ppo(Box::new(Runner::resume(checkpoint, env, expert, out_dir)?)),
-            kind::OFF_POLICY_CHECKPOINT => {
-                Trainer::OffPolicy(Box::new(OffPolicyRunner::resume(checkpoint, env, expert, out_dir)?))
+            kind::PPO_CHECKPOINT => {
+                Trainer::Ppo(Box::new(Runner::resume(checkpoint, current, env, expert, out_dir)?))
             }
+            kind::OFF_POLICY_CHECKPOINT => Trainer::OffPolicy(Box::new(OffPolicyRunner::resume(
+                checkpoint, current, env, expert, out_dir,
+            )?)),
             other => anyhow::bail!("{}: holds a `{other}`, not a training checkpoint", checkpoint.display()),
         })
     }

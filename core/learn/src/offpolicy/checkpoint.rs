@@ -91,10 +91,13 @@ impl<E: VecEnv> OffPolicyRunner<E> {
         squashed_policy(self.spec(), &self.cfg, &self.learner, &self.state)
     }
 
-    /// Resumes from a checkpoint; the buffer is read from `replay.bin` beside it when that
-    /// holds the same iteration, else the run continues from an empty buffer.
+    /// Resumes from a checkpoint, continuing with `current` instead of the checkpoint's config
+    /// when given (checked by [`crate::resume::resumed_config`]); the buffer is read from
+    /// `replay.bin` beside it when that holds the same iteration, else the run continues from an
+    /// empty buffer.
     pub fn resume(
         path: &Path,
+        current: Option<LearnConfig>,
         mut env: E,
         expert: Option<Box<dyn ExpertSource>>,
         out_dir: Option<PathBuf>,
@@ -126,7 +129,8 @@ impl<E: VecEnv> OffPolicyRunner<E> {
                 Transitions::with_memory(layout, env.num_envs(), op.buffer_mib, op.n_step + 2)
             }
         };
-        OffPolicyRunner::from_parts(ck.cfg, env, expert, ck.learner, state, buffer, out_dir)
+        let cfg = crate::resume::resumed_config(path, ck.cfg, current)?;
+        OffPolicyRunner::from_parts(cfg, env, expert, ck.learner, state, buffer, out_dir)
     }
 }
 
