@@ -121,7 +121,13 @@ pub fn resumed_config(
     current: Option<LearnConfig>,
 ) -> Result<LearnConfig, LearnError> {
     let Some(current) = current else { return Ok(saved) };
-    let (old, new) = (flat_config(&saved), flat_config(&current));
+    let flat = |cfg: &LearnConfig| {
+        flat_config(cfg).map_err(|e| LearnError::Checkpoint {
+            path: path.to_path_buf(),
+            message: format!("cannot compare the run's config with the checkpoint's: {e}"),
+        })
+    };
+    let (old, new) = (flat(&saved)?, flat(&current)?);
     let keys: BTreeSet<&String> = old.keys().chain(new.keys()).collect();
     let show = |v: Option<&toml::Value>| v.map_or_else(|| "(absent)".to_string(), |v| v.to_string());
     let (mut fixed, mut changed) = (Vec::new(), Vec::new());
@@ -153,7 +159,7 @@ pub fn resumed_config(
 }
 
 /// `cfg` as dotted keys and leaf values (arrays are leaves).
-fn flat_config(cfg: &LearnConfig) -> BTreeMap<String, toml::Value> {
+fn flat_config(cfg: &LearnConfig) -> Result<BTreeMap<String, toml::Value>, toml::ser::Error> {
     fn walk(prefix: &str, table: &toml::Table, out: &mut BTreeMap<String, toml::Value>) {
         for (k, v) in table {
             let key = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
@@ -166,10 +172,10 @@ fn flat_config(cfg: &LearnConfig) -> BTreeMap<String, toml::Value> {
         }
     }
     let mut out = BTreeMap::new();
-    if let Ok(toml::Value::Table(t)) = toml::Value::try_from(cfg) {
+    if let toml::Value::Table(t) = toml::Value::try_from(cfg)? {
         walk("", &t, &mut out);
     }
-    out
+    Ok(out)
 }
 
 /// Appends the env's saved state (a flag, then the bytes) to a checkpoint; an env that cannot

@@ -135,10 +135,8 @@ fn draw_panel(
         .draw()?;
     for (i, (series, pts)) in panel.series.iter().zip(data).enumerate() {
         let colour = Palette99::pick(i).to_rgba();
-        // Held inside the panel: plotters does not clip a line to its chart.
-        let inside = pts.into_iter().map(|(x, y)| (x, y.clamp(y0, y1)));
         chart
-            .draw_series(LineSeries::new(inside, colour.stroke_width(2)))?
+            .draw_series(LineSeries::new(pts, colour.stroke_width(2)))?
             .label(series.label)
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 15, y)], colour));
     }
