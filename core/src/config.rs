@@ -3,12 +3,13 @@
 //! Every configurable part of the framework (simulator, randomization, learner, task) owns a
 //! serde struct with defaults for each [`Profile`]. The run's effective config is built as one
 //! TOML table: the defaults of the chosen profile, with the user's file merged on top and then
-//! each `--set key.path=value`. Merging is strict: a key that the defaults do not have is a typo
-//! and an error that lists the keys that do exist, and a value of the wrong type is an error that
-//! names the expected type. The merged table is what gets printed, written into checkpoints and
+//! each `--set key.path=value`, by the one layering rule of [`physhsi_profile::layering`] (strict:
+//! unknown keys and wrong types are errors that name the key; a table naming another variant
+//! replaces the default whole). The merged table is what gets printed, written into checkpoints and
 //! deserialized by the owners.
 
 use crate::profile::Profile;
+pub use physhsi_profile::layering::{LayerError, merge_strict};
 use std::path::{Path, PathBuf};
 use toml::{Table, Value};
 
@@ -31,32 +32,9 @@ pub enum ConfigError {
         /// The parser's message (with line and column).
         message: String,
     },
-    /// A key that the defaults do not have.
-    #[error("{source_name}: unknown config key `{key}`; known keys{at}: {known}")]
-    UnknownKey {
-        /// Where the key came from (a file path or `--set`).
-        source_name: String,
-        /// The full dotted key.
-        key: String,
-        /// " in `section`" or empty at the top level.
-        at: String,
-        /// Comma-separated known keys at that level.
-        known: String,
-    },
-    /// A value of the wrong type.
-    #[error("{source_name}: config key `{key}` = {value} has type {found}, expected {expected}")]
-    WrongType {
-        /// Where the value came from.
-        source_name: String,
-        /// The full dotted key.
-        key: String,
-        /// The offending value, as TOML.
-        value: String,
-        /// Its type.
-        found: &'static str,
-        /// The type of the default.
-        expected: &'static str,
-    },
+    /// A layer does not fit the one below it (unknown key, wrong type).
+    #[error(transparent)]
+    Layer(#[from] LayerError),
     /// A `--set` expression that is not `key.path=value`.
     #[error("bad --set `{expr}`: {why} (expected `key.path=value`, e.g. `learn.ppo.learning_rate=3e-4`)")]
     BadSet {
@@ -76,82 +54,6 @@ pub enum ConfigError {
     /// The profile named in the file or on the command line is unknown.
     #[error(transparent)]
     Profile(#[from] crate::profile::UnknownProfile),
-}
-
-fn type_name(v: &Value) -> &'static str {
-    match v {
-        Value::String(_) => "string",
-        Value::Integer(_) => "integer",
-        Value::Float(_) => "float",
-        Value::Boolean(_) => "boolean",
-        Value::Datetime(_) => "datetime",
-        Value::Array(_) => "array",
-        Value::Table(_) => "table",
-    }
-}
-
-fn join_key(prefix: &str, key: &str) -> String {
-    if prefix.is_empty() { key.to_string() } else { format!("{prefix}.{key}") }
-}
-
-/// Checks that `new` may replace `old` and returns the value to store (integers are accepted
-/// where the default is a float and stored as floats).
-fn coerce(old: &Value, new: &Value, key: &str, source_name: &str) -> Result<Value, ConfigError> {
-    match (old, new) {
-        (Value::Float(_), Value::Integer(i)) => Ok(Value::Float(*i as f64)),
-        (a, b) if std::mem::discriminant(a) == std::mem::discriminant(b) => Ok(new.clone()),
-        _ => Err(ConfigError::WrongType {
-            source_name: source_name.to_string(),
-            key: key.to_string(),
-            value: new.to_string(),
-            found: type_name(new),
-            expected: type_name(old),
-        }),
-    }
-}
-
-/// Merges `overlay` into `base` strictly: every key of `overlay` must exist in `base` with a
-/// value of the same type; tables merge recursively, everything else is replaced. An empty table
-/// in `base` is open: it accepts any keys (for free-form sections).
-pub fn merge_strict(
-    base: &mut Table,
-    overlay: &Table,
-    prefix: &str,
-    source_name: &str,
-) -> Result<(), ConfigError> {
-    let open = base.is_empty();
-    for (key, new) in overlay {
-        let full = join_key(prefix, key);
-        match base.get_mut(key) {
-            Some(Value::Table(sub)) => match new {
-                Value::Table(new_sub) => merge_strict(sub, new_sub, &full, source_name)?,
-                other => {
-                    return Err(ConfigError::WrongType {
-                        source_name: source_name.to_string(),
-                        key: full,
-                        value: other.to_string(),
-                        found: type_name(other),
-                        expected: "table",
-                    });
-                }
-            },
-            Some(old) => *old = coerce(old, new, &full, source_name)?,
-            None if open => {
-                base.insert(key.clone(), new.clone());
-            }
-            None => {
-                let mut known: Vec<&str> = base.keys().map(String::as_str).collect();
-                known.sort_unstable();
-                return Err(ConfigError::UnknownKey {
-                    source_name: source_name.to_string(),
-                    key: full,
-                    at: if prefix.is_empty() { String::new() } else { format!(" in `{prefix}`") },
-                    known: known.join(", "),
-                });
-            }
-        }
-    }
-    Ok(())
 }
 
 /// Parses one `--set key.path=value` expression. The value is read as a TOML value

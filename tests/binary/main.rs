@@ -79,3 +79,44 @@ fn policy_export_round_trips_and_bad_files_are_named() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("junk.bin"), "{err}");
 }
+
+/// `--starts reference`: every evaluation episode starts from a clip state, and the report
+/// says so (the paper's protocol, tested in the smoke test, starts none there).
+#[test]
+fn evaluation_from_reference_starts_is_reported_as_such() {
+    let Some(assets) = physhsi_assets::for_test("evaluation_from_reference_starts_is_reported_as_such")
+    else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let out = physhsi()
+        .env("PHYSHSI_ASSETS", assets.root())
+        .args(["run", "sit_down", "--mode", "eval", "--starts", "reference", "--scenes", "in-distribution"])
+        .args(["--episodes", "3", "--seeds", "1", "--set", "task.episode_length_s=0.5", "--checkpoint"])
+        .arg(shipped_policy())
+        .arg("--out")
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let report = dir.path().join("eval_in_distribution_reference_starts/eval.json");
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(json["starts"], "reference");
+    assert_eq!(json["reference_start_episodes"], 3, "{json}");
+}
+
+/// A reader that closes stdout early (`physhsi config sit_down | head -1`) ends the command
+/// quietly with success, not with a panic about a broken pipe.
+#[test]
+fn a_closed_stdout_ends_the_command_quietly() {
+    let mut child = physhsi()
+        .args(["config", "sit_down"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success() && !err.contains("panicked"), "{:?}: {err}", out.status);
+}

@@ -100,6 +100,7 @@ fn sit_down_trains_reloads_and_evaluates() {
         episodes: 4,
         seeds: 2,
         scenes: "full".into(),
+        starts: "default".into(),
         out_dir: dir.path().join("eval"),
         record: Some(RecordPlan { path: dir.path().join("eval/episodes.mcap"), envs: 2, steps: 60 }),
     };
@@ -115,6 +116,7 @@ fn sit_down_trains_reloads_and_evaluates() {
         report.success_rate_per_seed
     );
     assert_eq!(report.end_reasons.values().sum::<usize>(), 8);
+    assert_eq!(report.reference_start_episodes, 0, "the paper's protocol starts from the default pose");
     assert!(report.naturalness.disc_feature_nn_distance.is_some_and(f32::is_finite));
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("eval/eval.json")).unwrap()).unwrap();

@@ -7,6 +7,7 @@
 //! `PHYSHSI_REQUIRE_ASSETS=1` (set by `.ci/run`), in which case the test fails.
 
 mod check;
+pub mod joints;
 
 pub use check::{Expected, SKILL_CONFIGS, STABLE_POSES};
 

@@ -1,10 +1,12 @@
 //! Writing output files so that a failed or interrupted write never leaves a half-written file
 //! under the final name: every file is written to a temporary file in the destination's folder
 //! and renamed onto it only when complete. Bytes go through [`write_atomic`], pictures through
-//! [`write_png`], which also registers the embedded plot font.
+//! [`write_png`], which also registers the embedded plot font. Lines on stdout go through
+//! [`say!`], which a closed pipe does not turn into a panic.
 
 mod atomic;
 mod png;
+pub mod stdout;
 
 pub use atomic::write_atomic;
 pub use png::{Canvas, DrawError, write_png};

@@ -394,9 +394,9 @@ impl LearnConfig {
                 .try_into::<Profile>()
                 .map_err(|_| parse_err(format!("`profile` = {v}: expected \"paper\" or \"official\"")))?,
         };
-        let defaults =
+        let mut merged =
             toml::Table::try_from(Self::for_profile(profile)).map_err(|e| parse_err(e.to_string()))?;
-        let merged = merge(defaults, user);
+        physhsi_profile::layering::merge_strict(&mut merged, &user, "", source_name)?;
         let cfg: Self =
             toml::Value::Table(merged).try_into().map_err(|e: toml::de::Error| parse_err(e.to_string()))?;
         cfg.validate()?;
@@ -481,22 +481,6 @@ impl Default for LearnConfig {
     fn default() -> Self {
         Self::for_profile(Profile::Paper)
     }
-}
-
-/// Lays `over` onto `base`, table by table. A table that names its variant (`kind = …`, e.g.
-/// `reward.style`) replaces the default as a whole, so fields of another variant do not leak in.
-fn merge(mut base: toml::Table, over: toml::Table) -> toml::Table {
-    for (k, v) in over {
-        match (base.remove(&k), v) {
-            (Some(toml::Value::Table(b)), toml::Value::Table(o)) if !o.contains_key("kind") => {
-                base.insert(k, toml::Value::Table(merge(b, o)));
-            }
-            (_, v) => {
-                base.insert(k, v);
-            }
-        }
-    }
-    base
 }
 
 #[cfg(test)]

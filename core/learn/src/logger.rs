@@ -89,14 +89,18 @@ impl IterationLog {
         let success = self
             .success_rate
             .map_or("–".to_string(), |r| format!("{:.1} % of {}", 100.0 * r, self.success_episodes));
+        // No episode ended in this iteration: a dash, not NaN.
+        let episodes = |v: f64, digits: usize| {
+            if self.episodes == 0 { "–".to_string() } else { format!("{v:.digits$}") }
+        };
         format!(
-            "iteration {}: {:.2} M env steps, reward {:.4} (style {:.3}), episode return {:.2}, length {:.1}, success {success}, disc accuracy {:.2}, {:.0} steps/s",
+            "iteration {}: {:.2} M env steps, reward {:.4} (style {:.3}), episode return {}, length {}, success {success}, disc accuracy {:.2}, {:.0} steps/s",
             self.iteration,
             self.env_steps as f64 / 1e6,
             self.reward_total,
             self.reward_style,
-            self.episode_return,
-            self.episode_length,
+            episodes(self.episode_return, 2),
+            episodes(self.episode_length, 1),
             self.disc_accuracy,
             self.env_steps_per_s
         )

@@ -1,5 +1,6 @@
 //! `physhsi data …`: the data commands of this crate as a clap [`DataCommand`] the binary mounts.
 
+use physhsi_files::say;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
@@ -102,12 +103,12 @@ impl DataCommand {
                 let archive = read_pt(&input)?;
                 let report = export_npz(&archive, &npz)?;
                 for (k, d, s) in &report.written {
-                    println!("{k}: {d} {s:?}");
+                    say!("{k}: {d} {s:?}");
                 }
                 for (k, kind) in &report.skipped {
-                    println!("{k}: skipped ({kind} has no array form)");
+                    say!("{k}: skipped ({kind} has no array form)");
                 }
-                println!("wrote {} ({} arrays)", npz.display(), report.written.len());
+                say!("wrote {} ({} arrays)", npz.display(), report.written.len());
                 Ok(())
             }
             DataCommand::Annotate { clip, pick_up, place, size, out } => {
@@ -131,20 +132,20 @@ impl DataCommand {
                 let mut c = load(&clip)?;
                 let opts = SmoothOptions { cutoff_hz, root: !no_root, ..SmoothOptions::default() };
                 let [(jb, rb), (ja, ra)] = smooth_clip(&mut c, &opts).map_err(anyhow::Error::msg)?;
-                println!("jitter (RMS jerk) joints {jb:.1} → {ja:.1} rad/s³, root {rb:.2} → {ra:.2} m/s³");
+                say!("jitter (RMS jerk) joints {jb:.1} → {ja:.1} rad/s³, root {rb:.2} → {ra:.2} m/s³");
                 save(&out, &c)
             }
             DataCommand::Inspect { clip, png, json } => {
                 let c = load(&clip)?;
                 let s = summarize(&c);
                 if json {
-                    println!("{}", serde_json::to_string_pretty(&s)?);
+                    say!("{}", serde_json::to_string_pretty(&s)?);
                 } else {
                     print!("{}", s.to_text());
                 }
                 let png = png.unwrap_or_else(|| clip.with_file_name(format!("{}.png", c.name)));
                 write_png(&c, &png).map_err(anyhow::Error::msg)?;
-                println!("wrote {}", png.display());
+                say!("wrote {}", png.display());
                 Ok(())
             }
         }
@@ -160,7 +161,7 @@ fn save(path: &Path, clip: &Clip) -> anyhow::Result<()> {
         std::fs::create_dir_all(dir).with_context(|| format!("{}", dir.display()))?;
     }
     write_clip(path, clip)?;
-    println!("wrote {} ({} frames)", path.display(), clip.frames());
+    say!("wrote {} ({} frames)", path.display(), clip.frames());
     Ok(())
 }
 
@@ -229,14 +230,14 @@ fn import(input: &Path, out: &Path, skill: Option<String>) -> anyhow::Result<()>
     let mut failed = 0;
     for (file, dir, skill) in &jobs {
         match import_file(file, dir, skill.clone()) {
-            Ok(line) => println!("{line}"),
+            Ok(line) => say!("{line}"),
             Err(e) => {
                 failed += 1;
                 eprintln!("error: {e:#}");
             }
         }
     }
-    println!("imported {} of {} files", jobs.len() - failed, jobs.len());
+    say!("imported {} of {} files", jobs.len() - failed, jobs.len());
     if failed > 0 {
         bail!("{failed} of {} files failed to import", jobs.len());
     }

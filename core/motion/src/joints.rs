@@ -1,43 +1,8 @@
-//! The G1's 29 joint names in the project's one joint order (`config/joint_id.txt`, the URDF
-//! depth-first order, the Unitree SDK motor order) and the reader of `joint_id.txt`.
+//! The release data's body list and the check that a clip's joints are in the project's order
+//! (the order itself, [`NUM_JOINTS`] and the `joint_id.txt` reader live in
+//! [`physhsi_assets::joints`]).
 
-use std::path::Path;
-
-/// Number of actuated joints of the 29-DoF G1.
-pub const NUM_JOINTS: usize = 29;
-
-/// The joint order of the released data and of every vector in the project.
-pub const G1_JOINT_NAMES: [&str; NUM_JOINTS] = [
-    "left_hip_pitch_joint",
-    "left_hip_roll_joint",
-    "left_hip_yaw_joint",
-    "left_knee_joint",
-    "left_ankle_pitch_joint",
-    "left_ankle_roll_joint",
-    "right_hip_pitch_joint",
-    "right_hip_roll_joint",
-    "right_hip_yaw_joint",
-    "right_knee_joint",
-    "right_ankle_pitch_joint",
-    "right_ankle_roll_joint",
-    "waist_yaw_joint",
-    "waist_roll_joint",
-    "waist_pitch_joint",
-    "left_shoulder_pitch_joint",
-    "left_shoulder_roll_joint",
-    "left_shoulder_yaw_joint",
-    "left_elbow_joint",
-    "left_wrist_roll_joint",
-    "left_wrist_pitch_joint",
-    "left_wrist_yaw_joint",
-    "right_shoulder_pitch_joint",
-    "right_shoulder_roll_joint",
-    "right_shoulder_yaw_joint",
-    "right_elbow_joint",
-    "right_wrist_roll_joint",
-    "right_wrist_pitch_joint",
-    "right_wrist_yaw_joint",
-];
+pub use physhsi_assets::joints::{G1_JOINT_NAMES, NUM_JOINTS, g1_joint_names};
 
 /// The bodies of the release's `link_position` key, in its order: the five end effectors the
 /// discriminator sees, then the pelvis itself (always zero offset).
@@ -52,63 +17,6 @@ pub const DATA_BODY_NAMES: [&str; 6] = [
 
 /// Number of end effectors in the discriminator features (the first five data bodies).
 pub const NUM_END_EFFECTORS: usize = 5;
-
-/// The G1 joint order as owned strings.
-pub fn g1_joint_names() -> Vec<String> {
-    G1_JOINT_NAMES.iter().map(|s| (*s).to_owned()).collect()
-}
-
-/// Why a joint order file could not be used.
-#[derive(Debug, thiserror::Error)]
-pub enum JointOrderError {
-    /// The file could not be read.
-    #[error("{path}: cannot read: {source}")]
-    Io {
-        /// The file.
-        path: String,
-        /// The I/O error.
-        source: std::io::Error,
-    },
-    /// A line is not `<index> <name>` with consecutive indices.
-    #[error("{path}:{line}: {reason}")]
-    Syntax {
-        /// The file.
-        path: String,
-        /// 1-based line number.
-        line: usize,
-        /// What was expected.
-        reason: String,
-    },
-}
-
-/// Reads a `joint_id.txt` file: lines `<index> <name>`, indices 0, 1, 2, … in order.
-pub fn read_joint_id_file(path: &Path) -> Result<Vec<String>, JointOrderError> {
-    let p = path.display().to_string();
-    let text =
-        std::fs::read_to_string(path).map_err(|source| JointOrderError::Io { path: p.clone(), source })?;
-    parse_joint_ids(&text).map_err(|(line, reason)| JointOrderError::Syntax { path: p, line, reason })
-}
-
-/// Parses the text of a `joint_id.txt` file; the error is (1-based line, reason).
-pub fn parse_joint_ids(text: &str) -> Result<Vec<String>, (usize, String)> {
-    let mut names = Vec::new();
-    for (i, line) in text.lines().enumerate() {
-        let line_no = i + 1;
-        let t = line.trim();
-        if t.is_empty() {
-            continue;
-        }
-        let mut parts = t.split_whitespace();
-        let (Some(idx), Some(name), None) = (parts.next(), parts.next(), parts.next()) else {
-            return Err((line_no, format!("expected `<index> <joint name>`, found {t:?}")));
-        };
-        match idx.parse::<usize>() {
-            Ok(k) if k == names.len() => names.push(name.to_owned()),
-            _ => return Err((line_no, format!("expected index {}, found {idx:?}", names.len()))),
-        }
-    }
-    Ok(names)
-}
 
 /// Checks that `found` is exactly `expected` (same names, same order); the error names the first
 /// difference.
@@ -125,20 +33,6 @@ pub fn check_joint_order(found: &[String], expected: &[String]) -> Result<(), St
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn joint_id_file_matches_the_built_in_order() {
-        let assets = physhsi_assets::assets_or_skip!();
-        let names = read_joint_id_file(&assets.joint_id_file()).expect("joint_id.txt parses");
-        assert_eq!(names, g1_joint_names());
-    }
-
-    #[test]
-    fn parse_rejects_skipped_indices_and_names_the_line() {
-        let err = parse_joint_ids("0 a\n2 b\n").unwrap_err();
-        assert_eq!(err.0, 2);
-        assert!(err.1.contains("expected index 1"), "{}", err.1);
-    }
 
     #[test]
     fn order_check_names_the_first_difference() {

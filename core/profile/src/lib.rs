@@ -5,6 +5,8 @@
 //! (`official_implementation.md` §13). The profile is chosen first, then a config file and
 //! `--set` overrides change single keys on top of it.
 
+pub mod layering;
+
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;

@@ -3,6 +3,7 @@
 use crate::replay::{self, ReplayArgs};
 use crate::study::{self, StudyConfig};
 use anyhow::Context;
+use physhsi_files::say;
 use std::path::PathBuf;
 
 /// The perception subcommands.
@@ -88,9 +89,9 @@ fn run_study(args: &StudyArgs) -> anyhow::Result<()> {
     let json = serde_json::to_string_pretty(&summary)?;
     physhsi_files::write_atomic(&args.out.join("summary.json"), json.as_bytes())?;
     if args.json {
-        println!("{json}");
+        say!("{json}");
     } else {
-        println!(
+        say!(
             "{} trials: coarse error median {:.3} m (paper ≈ 0.35), fine error median within 2 m \
              {:.3} m (paper ≈ 0.05), switch distance median {:.2} m (paper ≈ 2.4), tag acquired \
              in {:.0} % of trials (paper 15/17 = 88 %); outputs in {}",
@@ -112,11 +113,6 @@ fn run_replay(args: &ReplayArgs) -> anyhow::Result<()> {
         .iter()
         .filter(|(_, e)| e.state == physhsi_perception::estimator::EstimateState::Fine)
         .count();
-    println!(
-        "{}: {} estimates ({fine} fine) written to {}",
-        args.log.display(),
-        estimates.len(),
-        out.display()
-    );
+    say!("{}: {} estimates ({fine} fine) written to {}", args.log.display(), estimates.len(), out.display());
     Ok(())
 }

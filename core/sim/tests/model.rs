@@ -54,3 +54,26 @@ fn feet_rest_near_the_ground_at_the_default_height() {
     assert!((-0.82..-0.72).contains(&low), "lowest collision point {low} m below the pelvis");
     eprintln!("lowest point below pelvis at default pose: {low}");
 }
+
+/// A broken joint order file is named with the line and what was expected; a short one says how
+/// many joints it has.
+#[test]
+fn a_bad_joint_order_file_is_named() {
+    let assets = physhsi_assets::assets_or_skip!();
+    let dir = std::env::temp_dir().join(format!("physhsi-joint-order-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let skipped = dir.join("skipped.txt");
+    std::fs::write(&skipped, "0 left_hip_pitch_joint\n2 left_hip_roll_joint\n").unwrap();
+    let err =
+        G1Model::from_files(&assets.g1_urdf(), &skipped, &ModelOptions::default()).unwrap_err().to_string();
+    assert!(
+        err.contains("skipped.txt") && err.contains("line 2") && err.contains("expected index 1"),
+        "{err}"
+    );
+    let short = dir.join("short.txt");
+    std::fs::write(&short, "0 left_hip_pitch_joint\n").unwrap();
+    let err =
+        G1Model::from_files(&assets.g1_urdf(), &short, &ModelOptions::default()).unwrap_err().to_string();
+    assert!(err.contains("short.txt") && err.contains("expected 29 joints, found 1"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -1,6 +1,7 @@
 //! `physhsi bench …`: each crate owns its benchmark; this only dispatches and prints.
 
 use clap::Subcommand;
+use physhsi_files::say;
 
 /// What to benchmark.
 #[derive(Debug, Subcommand)]
@@ -19,7 +20,7 @@ pub enum BenchCommand {
 
 fn print_json<T: serde::Serialize>(report: &T, pretty: bool) -> anyhow::Result<()> {
     let text = if pretty { serde_json::to_string_pretty(report)? } else { serde_json::to_string(report)? };
-    println!("{text}");
+    say!("{text}");
     Ok(())
 }
 
@@ -35,7 +36,7 @@ pub fn run(command: BenchCommand) -> anyhow::Result<()> {
             if args.json {
                 print_json(&report, false)
             } else {
-                println!("{report}");
+                say!("{report}");
                 Ok(())
             }
         }
@@ -48,7 +49,7 @@ pub fn run(command: BenchCommand) -> anyhow::Result<()> {
             if args.json {
                 print_json(&report, false)
             } else {
-                println!("{report}");
+                say!("{report}");
                 Ok(())
             }
         }
@@ -57,7 +58,7 @@ pub fn run(command: BenchCommand) -> anyhow::Result<()> {
             if args.json {
                 print_json(&report, false)
             } else {
-                println!("{report}");
+                say!("{report}");
                 Ok(())
             }
         }

@@ -6,6 +6,8 @@
 mod bench;
 mod run_task;
 
+use physhsi_files::say;
+
 use crate::task::{UnknownTask, registered_tasks};
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -104,11 +106,19 @@ pub fn run() -> ExitCode {
     init_logging(&cli.log);
     match execute(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(err) if is_closed_pipe(&err) => ExitCode::SUCCESS,
         Err(err) => {
             eprintln!("error: {err:#}");
             if err.downcast_ref::<UnknownTask>().is_some() { ExitCode::from(2) } else { ExitCode::from(1) }
         }
     }
+}
+
+/// Whether `err` is stdout's reader having gone away (see [`physhsi_files::stdout`]).
+fn is_closed_pipe(err: &anyhow::Error) -> bool {
+    err.chain().any(|e| {
+        e.downcast_ref::<std::io::Error>().is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+    })
 }
 
 fn init_logging(filter: &str) {
@@ -124,10 +134,7 @@ fn init_logging(filter: &str) {
 
 fn execute(command: Command) -> anyhow::Result<()> {
     match command {
-        Command::List => {
-            list_tasks();
-            Ok(())
-        }
+        Command::List => list_tasks(),
         Command::Run(args) => run_task::run(args),
         Command::Config(args) => run_task::print_config(args),
         Command::Bench(b) => bench::run(b),
@@ -138,11 +145,11 @@ fn execute(command: Command) -> anyhow::Result<()> {
         Command::Curves(c) => {
             let out = c.out.unwrap_or_else(|| c.run_dir.join("learning_curves.png"));
             crate::run::curves::plot_run(&c.run_dir, &out)?;
-            println!("{}", out.display());
+            say!("{}", out.display());
             let rows = crate::run::curves::read_log(&c.run_dir.join("train.jsonl"))?;
             let report =
                 crate::run::milestones::milestones(&rows, &crate::run::milestones::DEFAULT_RATES, c.window)?;
-            println!("{}", report.markdown(c.window));
+            say!("{}", report.markdown(c.window));
             Ok(())
         }
     }
@@ -154,7 +161,7 @@ fn policy_command(command: PolicyCommand) -> anyhow::Result<()> {
         PolicyCommand::Export { input, out } => {
             let policy = InferencePolicy::load(&input)?;
             policy.save(&out)?;
-            println!(
+            say!(
                 "{}: iteration {}, {} env steps, actor {} KiB",
                 out.display(),
                 policy.iteration,
@@ -169,9 +176,9 @@ fn policy_command(command: PolicyCommand) -> anyhow::Result<()> {
                 ActionHead::Linear => "linear (the Gaussian mean)",
                 ActionHead::Squashed { .. } => "squashed onto the action bounds",
             };
-            println!("{}", input.display());
-            println!("  trained: {} iterations, {} env steps", p.iteration, p.env_steps);
-            println!(
+            say!("{}", input.display());
+            say!("  trained: {} iterations, {} env steps", p.iteration, p.env_steps);
+            say!(
                 "  actor: {} → {:?} → {} ({:?}), {} parameters ({} KiB), output {head}",
                 spec.input,
                 spec.hidden,
@@ -180,10 +187,10 @@ fn policy_command(command: PolicyCommand) -> anyhow::Result<()> {
                 p.actor.num_params(),
                 p.parameter_bytes() / 1024
             );
-            println!("  observation normalizer: {}", if p.normalizer.is_some() { "yes" } else { "no" });
-            println!("  actor observation ({} values):", p.spec.actor_obs.dim());
+            say!("  observation normalizer: {}", if p.normalizer.is_some() { "yes" } else { "no" });
+            say!("  actor observation ({} values):", p.spec.actor_obs.dim());
             for s in &p.spec.actor_obs.slices {
-                println!("    {} [{}]", s.name, s.len);
+                say!("    {} [{}]", s.name, s.len);
             }
         }
     }
@@ -197,14 +204,14 @@ fn check_assets(args: AssetsArgs) -> anyhow::Result<()> {
     };
     let report = assets.check();
     let missing: Vec<_> = report.iter().filter(|e| !e.present).collect();
-    println!(
+    say!(
         "{}: {} of {} expected files and folders present",
         assets.root().display(),
         report.len() - missing.len(),
         report.len()
     );
     for m in &missing {
-        println!("missing: {} ({})", m.path.display(), m.what);
+        say!("missing: {} ({})", m.path.display(), m.what);
     }
     anyhow::ensure!(
         missing.is_empty(),
@@ -214,13 +221,14 @@ fn check_assets(args: AssetsArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn list_tasks() {
+fn list_tasks() -> anyhow::Result<()> {
     let tasks = registered_tasks();
     if tasks.is_empty() {
-        println!("no tasks are registered (a binary must name each task crate it links)");
+        say!("no tasks are registered (a binary must name each task crate it links)");
     }
     let width = tasks.iter().map(|t| t.name.len()).max().unwrap_or(0);
     for t in tasks {
-        println!("{:width$}  {}", t.name, t.description);
+        say!("{:width$}  {}", t.name, t.description);
     }
+    Ok(())
 }

@@ -6,6 +6,7 @@ use crate::run::{ConfigLayers, RunSettings};
 use crate::task::{SceneSet, find_task};
 use clap::{Args, ValueEnum};
 use physhsi_assets::Assets;
+use physhsi_files::say;
 use std::path::PathBuf;
 
 /// What to do with the task.
@@ -17,6 +18,25 @@ pub enum Mode {
     Eval,
     /// Run a checkpoint on the robot interface at 50 Hz.
     Deploy,
+}
+
+/// Where evaluation episodes start.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Starts {
+    /// The default pose at rest: the paper's protocol.
+    Default,
+    /// Reference states of the task's clips (a diagnostic, not the paper's protocol).
+    Reference,
+}
+
+impl Starts {
+    /// The name written into eval reports.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Starts::Default => "default",
+            Starts::Reference => "reference",
+        }
+    }
 }
 
 /// Settings shared by every command that builds a task's configuration.
@@ -78,6 +98,9 @@ pub struct RunArgs {
     /// Evaluation: scene distribution.
     #[arg(long, value_enum, default_value_t = SceneSet::Full)]
     pub scenes: SceneSet,
+    /// Evaluation: where episodes start.
+    #[arg(long, value_enum, default_value_t = Starts::Default)]
+    pub starts: Starts,
     /// Record the first environments to this MCAP file (Foxglove: frame transforms and scene
     /// primitives at 50 Hz, plus the per-step reward audit on `/audit/step`). Eval always
     /// records, by default to `<eval folder>/episodes.mcap`.
@@ -105,7 +128,7 @@ fn settings(
 /// Prints the effective configuration of a task.
 pub fn print_config(args: ConfigArgs) -> anyhow::Result<()> {
     let (_, settings) = settings(&args.source, Vec::new())?;
-    print!("{}", settings.to_toml());
+    say!("{}", settings.to_toml().trim_end());
     Ok(())
 }
 
@@ -120,7 +143,13 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
     }
     if args.mode == Mode::Eval {
         let registration = find_task(&args.source.task)?;
-        extra.extend((registration.make)().evaluation_overrides(args.scenes));
+        let task = (registration.make)();
+        extra.extend(task.evaluation_overrides(args.scenes));
+        if args.starts == Starts::Reference {
+            extra.extend(task.reference_start_overrides().ok_or_else(|| {
+                anyhow::anyhow!("--starts reference: task {} has no reference-state starts", args.source.task)
+            })?);
+        }
     }
     let (task, settings) = settings(&args.source, extra)?;
     let assets = Assets::locate()?;
@@ -162,7 +191,10 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
                 },
             };
             tracing::info!(policy = %checkpoint.display(), "evaluating");
-            let eval_dir = out_dir.join(format!("eval_{}", args.scenes.as_str()));
+            let eval_dir = match args.starts {
+                Starts::Default => out_dir.join(format!("eval_{}", args.scenes.as_str())),
+                Starts::Reference => out_dir.join(format!("eval_{}_reference_starts", args.scenes.as_str())),
+            };
             let record = RecordPlan {
                 path: args.record.clone().unwrap_or_else(|| eval_dir.join("episodes.mcap")),
                 envs: args.record_envs.unwrap_or(4),
@@ -173,11 +205,12 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
                 episodes: args.episodes,
                 seeds: args.seeds,
                 scenes: args.scenes.as_str().to_string(),
+                starts: args.starts.as_str().to_string(),
                 out_dir: eval_dir,
                 record: Some(record),
             };
             let report = evaluate(&*task, &args.source.task, settings, &assets, &plan)?;
-            println!("{}", serde_json::to_string_pretty(&report)?);
+            say!("{}", serde_json::to_string_pretty(&report)?);
             Ok(())
         }
         Mode::Deploy => anyhow::bail!(

@@ -15,9 +15,15 @@
 //! - *rests on object*: supported, and the pelvis also drifted less than 5 cm;
 //! - *pelvis on object*: the same, with the stricter test that the pelvis itself touches the
 //!   object (> 1 N), which fails when the robot sits on its thighs.
+//!
+//! Also per skill: the policy action that holds the reference pose, `a = (q_ref − q_default) /
+//! action_scale`, as the largest |a| over the joints (median and maximum over the holds). A
+//! policy whose actions stay near zero cannot hold poses that need large ones: the seated
+//! frames of the sitDown clips need |a| up to ≈ 8 where no walking frame needs more than ≈ 4.3.
 
 use clap::Args;
 use physhsi_assets::Assets;
+use physhsi_files::say;
 use physhsi_math::Vec3;
 use physhsi_motion::library::{LibraryOptions, MotionLib, MotionState};
 use physhsi_motion::objects::object_box;
@@ -47,6 +53,7 @@ pub struct CheckArgs {
 #[derive(Debug, Clone, Serialize)]
 struct HoldResult {
     drift: f32,
+    action_max: f32,
     height_error: f32,
     fell: bool,
     supported_by_object: Option<bool>,
@@ -72,6 +79,11 @@ pub struct SkillSummary {
     pub height_error_mean_m: f32,
     /// Fraction of holds that fell or blew up.
     pub fell_fraction: f32,
+    /// Median over the holds of the largest |a| over the joints of the action that holds the
+    /// reference pose (units of the action scale).
+    pub hold_action_median: f32,
+    /// The largest such |a|.
+    pub hold_action_max: f32,
     /// For chair/bed skills: fraction of the seated/lying holds that end supported by the object
     /// (it carries ≥ 50 % of the weight, no fall), however far the pelvis moved on it.
     pub supported_by_object_fraction: Option<f32>,
@@ -134,6 +146,7 @@ fn hold(model: &Arc<G1Model>, state: &MotionState, hold_s: f32) -> anyhow::Resul
     let mut q = [0.0; 29];
     q.copy_from_slice(&state.joint_pos);
     let action = world.action_for_targets(&q);
+    let action_max = action.iter().fold(0.0f32, |m, a| m.max(a.abs()));
     let steps = (hold_s / (cfg.dt * cfg.decimation as f32)).round().max(1.0) as usize;
     let mut drift: f32 = 0.0;
     let mut fell = false;
@@ -154,6 +167,7 @@ fn hold(model: &Arc<G1Model>, state: &MotionState, hold_s: f32) -> anyhow::Resul
     let supported = !fell && object_load_share(&world) >= 0.5;
     Ok(HoldResult {
         drift: if fell { f32::INFINITY } else { drift },
+        action_max,
         height_error: end.z - state.root_pos.z,
         fell,
         supported_by_object: seated.then_some(supported),
@@ -178,6 +192,8 @@ fn seated_in_reference(state: &MotionState) -> bool {
 fn summarize(skill: &str, results: &[HoldResult]) -> SkillSummary {
     let mut drifts: Vec<f32> = results.iter().map(|r| r.drift).collect();
     drifts.sort_by(f32::total_cmp);
+    let mut actions: Vec<f32> = results.iter().map(|r| r.action_max).collect();
+    actions.sort_by(f32::total_cmp);
     let finite: Vec<&HoldResult> = results.iter().filter(|r| !r.fell).collect();
     let fraction = |flags: Vec<bool>| {
         (!flags.is_empty()).then(|| flags.iter().filter(|&&b| b).count() as f32 / flags.len() as f32)
@@ -191,6 +207,8 @@ fn summarize(skill: &str, results: &[HoldResult]) -> SkillSummary {
         height_error_mean_m: finite.iter().map(|r| r.height_error.abs()).sum::<f32>()
             / finite.len().max(1) as f32,
         fell_fraction: results.iter().filter(|r| r.fell).count() as f32 / results.len().max(1) as f32,
+        hold_action_median: actions.get(actions.len() / 2).copied().unwrap_or(0.0),
+        hold_action_max: actions.last().copied().unwrap_or(0.0),
         supported_by_object_fraction: fraction(
             results.iter().filter_map(|r| r.supported_by_object).collect(),
         ),
@@ -227,17 +245,17 @@ pub fn check(args: &CheckArgs) -> anyhow::Result<Vec<SkillSummary>> {
 pub fn run(args: &CheckArgs) -> anyhow::Result<()> {
     let rows = check(args)?;
     if args.json {
-        println!("{}", serde_json::to_string(&rows)?);
+        say!("{}", serde_json::to_string(&rows)?);
         return Ok(());
     }
-    println!(
-        "| skill | holds | drift median (m) | drift max (m) | height error (m) | fell | seated holds | supported by object | rests on object | pelvis on object |"
+    say!(
+        "| skill | holds | drift median (m) | drift max (m) | height error (m) | fell | seated holds | supported by object | rests on object | pelvis on object | holding |a| median / max |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|");
+    say!("|---|---|---|---|---|---|---|---|---|---|---|");
     let percent = |f: Option<f32>| f.map_or("–".to_string(), |f| format!("{:.0} %", 100.0 * f));
     for r in rows {
-        println!(
-            "| {} | {} | {:.3} | {:.3} | {:.3} | {:.0} % | {} | {} | {} | {} |",
+        say!(
+            "| {} | {} | {:.3} | {:.3} | {:.3} | {:.0} % | {} | {} | {} | {} | {:.1} / {:.1} |",
             r.skill,
             r.holds,
             r.drift_median_m,
@@ -247,7 +265,9 @@ pub fn run(args: &CheckArgs) -> anyhow::Result<()> {
             r.seated_holds,
             percent(r.supported_by_object_fraction),
             percent(r.rests_on_object_fraction),
-            percent(r.pelvis_on_object_fraction)
+            percent(r.pelvis_on_object_fraction),
+            r.hold_action_median,
+            r.hold_action_max
         );
     }
     Ok(())
@@ -280,6 +300,10 @@ mod tests {
         assert!(sit.rests_on_object_fraction.is_some_and(|f| f > 0.0), "{sit:?}");
         // Resting (supported and still) is the stricter of the two.
         assert!(sit.supported_by_object_fraction >= sit.rests_on_object_fraction, "{sit:?}");
+        // Holding a sitting pose takes far larger actions than holding a walking one (measured
+        // at 12 phases per clip: sitDown median 3.3, max 7.9; loco median 2.6, max 4.3).
+        assert!(sit.hold_action_max > 5.0 && loco.hold_action_max < 5.0, "{sit:?} {loco:?}");
+        assert!(sit.hold_action_median > loco.hold_action_median, "{sit:?} {loco:?}");
         // Every seated reference state ends on the chair (measured 100 %, also at 48 phases).
         assert!(
             sit.seated_holds > 0 && sit.supported_by_object_fraction.is_some_and(|f| f >= 0.8),

@@ -3,6 +3,7 @@
 use crate::scene_record::log_world;
 use clap::Args;
 use physhsi_assets::Assets;
+use physhsi_files::say;
 use physhsi_math::{Quat, Vec3};
 use physhsi_motion::import::{ImportOptions, clip_from_pt};
 use physhsi_motion::interp::QuatInterp;
@@ -79,7 +80,7 @@ pub fn run(args: &ReplayArgs) -> anyhow::Result<()> {
         log_world(&mut rec, clock.at(k), 0, &world)?;
     }
     let done = rec.finish()?;
-    println!(
+    say!(
         "replayed {} ({} frames at 50 Hz) into {} ({} messages, {} bytes)",
         clip.name,
         steps,

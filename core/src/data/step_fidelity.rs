@@ -19,6 +19,7 @@
 use super::check::world_at;
 use clap::Args;
 use physhsi_assets::Assets;
+use physhsi_files::say;
 use physhsi_motion::library::{LibraryOptions, MotionLib, MotionState};
 use physhsi_motion::skills::SkillConfig;
 use physhsi_sim::{G1Model, ModelOptions, SimConfig, World};
@@ -203,20 +204,21 @@ pub fn study(args: &StepFidelityArgs) -> anyhow::Result<Vec<SkillFidelity>> {
 pub fn run(args: &StepFidelityArgs) -> anyhow::Result<()> {
     let summaries = study(args)?;
     if args.json {
-        println!("{}", serde_json::to_string(&summaries)?);
+        say!("{}", serde_json::to_string(&summaries)?);
         return Ok(());
     }
-    println!(
+    say!(
         "candidate dt {} s × {} against 0.005 s × 4; medians of pelvis (m) / joint RMS (rad) differences",
-        args.dt, args.decimation
+        args.dt,
+        args.decimation
     );
-    println!(
+    say!(
         "| skill | rollouts | candidate 0.5 s | floor 0.5 s | candidate 2 s | floor 2 s | failed ref / cand | passes |"
     );
-    println!("|---|---|---|---|---|---|---|---|");
+    say!("|---|---|---|---|---|---|---|---|");
     let d = |x: &Divergence| format!("{:.3} / {:.3}", x.pelvis_m, x.joints_rad);
     for s in &summaries {
-        println!(
+        say!(
             "| {} | {} | {} | {} | {} | {} | {} / {} | {} |",
             s.skill,
             s.rollouts,

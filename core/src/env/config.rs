@@ -1,8 +1,8 @@
 //! Settings of the generic task environment (`[env]`).
 
-use super::reset::ResetConfig;
 use crate::observe::ProprioConfig;
 use crate::profile::Profile;
+use crate::task::reset::ResetConfig;
 use serde::{Deserialize, Serialize};
 
 /// How observations are stacked and environments are stepped.

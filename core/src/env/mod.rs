@@ -12,14 +12,15 @@ pub mod audit;
 mod capture;
 mod config;
 mod expert;
-mod reset;
 mod slot;
 
+/// The reset helpers live with the task API ([`crate::task::reset`]); re-exported here for task
+/// crates written against the earlier layout.
+pub use crate::task::reset::{ResetConfig, default_state, reference_state};
 pub use amp::frame_features;
 pub use capture::{StepMemory, capture};
 pub use config::EnvConfig;
 pub use expert::MotionExpert;
-pub use reset::{ResetConfig, default_state, reference_state};
 
 use crate::observe::{PROPRIO_DIM, proprio_schema};
 use crate::task::{NUM_JOINTS, TaskBuild, WeightedReward};

@@ -41,6 +41,9 @@ pub struct EvalPlan {
     pub seeds: usize,
     /// Scene distribution name, written into the report (the task reads it from its config).
     pub scenes: String,
+    /// Where episodes start (`default`: the paper's protocol; `reference`: clip states), written
+    /// into the report.
+    pub starts: String,
     /// Output folder for the reports, the trajectory picture and the recording.
     pub out_dir: PathBuf,
     /// Record the first envs of the first seed (scene and per-step reward audit).
@@ -73,6 +76,8 @@ pub struct EvalReport {
     pub seeds: usize,
     /// Scene distribution.
     pub scenes: String,
+    /// Where episodes started.
+    pub starts: String,
     /// Mean success rate over seeds.
     pub success_rate_mean: f32,
     /// Standard deviation of the per-seed success rates.
@@ -89,6 +94,8 @@ pub struct EvalReport {
     pub naturalness: Naturalness,
     /// Physics blow-ups during evaluation.
     pub blowups: u64,
+    /// Episodes that started from a reference state (0 under the paper's protocol).
+    pub reference_start_episodes: usize,
 }
 
 fn t95(n: usize) -> f32 {
@@ -161,6 +168,7 @@ pub fn evaluate(
     let (mut slide_sum, mut slide_n) = (0.0f64, 0u64);
     let (mut jerk_sum, mut jerk_n) = (0.0f64, 0u64);
     let mut blowups = 0;
+    let mut reference_start_episodes = 0;
     let mut expert_windows = None;
     let mut trajectories: Vec<Trajectory> = Vec::new();
     let bar = std::io::IsTerminal::is_terminal(&std::io::stderr()).then(|| {
@@ -260,6 +268,7 @@ pub fn evaluate(
                     b.set_message(format!("seed {seed}: {successes} successes"));
                 }
                 steps_total += end.steps as u64;
+                reference_start_episodes += usize::from(end.reference_start);
                 *reasons.entry(end.reason.to_string()).or_default() += 1;
                 if success {
                     successes += 1;
@@ -298,6 +307,7 @@ pub fn evaluate(
         episodes: plan.episodes,
         seeds: plan.seeds,
         scenes: plan.scenes.clone(),
+        starts: plan.starts.clone(),
         success_rate_mean: mean,
         success_rate_std: std,
         success_rate_ci95: ci,
@@ -311,6 +321,7 @@ pub fn evaluate(
             joint_jerk_rad_per_s3: if jerk_n > 0 { (jerk_sum / jerk_n as f64).sqrt() as f32 } else { 0.0 },
         },
         blowups,
+        reference_start_episodes,
     };
     if !trajectories.is_empty() {
         let title = format!("{task_name}: {} episodes, scenes {}", trajectories.len(), plan.scenes);
@@ -326,8 +337,8 @@ pub fn evaluate(
 
 fn markdown(r: &EvalReport) -> String {
     let mut s = format!(
-        "# Evaluation of `{}`\n\ncheckpoint `{}`, {} seeds × {} episodes, scenes `{}`\n\n",
-        r.task, r.checkpoint, r.seeds, r.episodes, r.scenes
+        "# Evaluation of `{}`\n\ncheckpoint `{}`, {} seeds × {} episodes, scenes `{}`, starts `{}`\n\n",
+        r.task, r.checkpoint, r.seeds, r.episodes, r.scenes, r.starts
     );
     s += &format!(
         "- success rate: **{:.1} % ± {:.1} %** (95 % interval {:.1}–{:.1} %)\n- mean episode length: {:.2} s\n- blow-ups: {}\n\n",

@@ -6,9 +6,11 @@
 //! [`register_task!`](crate::register_task); nothing in `core` names any task. Everything the
 //! generic training, evaluation and deployment loops need from a task comes through these traits.
 
+pub mod kit;
 mod mask;
 mod observation;
 mod registry;
+pub mod reset;
 mod reward;
 mod snapshot;
 #[cfg(any(test, feature = "test-support"))]
@@ -53,6 +55,14 @@ pub trait Task: Send + Sync {
         let _ = scenes;
         Vec::new()
     }
+
+    /// `key=value` overrides, laid after [`Task::evaluation_overrides`], that make every
+    /// evaluation episode start from a reference state of the task's clips instead of the
+    /// default pose (`physhsi run <task> --mode eval --starts reference`: can the policy finish
+    /// the skill from where the data is?). `None` for a task without reference-state starts.
+    fn reference_start_overrides(&self) -> Option<Vec<String>> {
+        None
+    }
 }
 
 /// The scene distributions of the paper's evaluation (§V-A).
@@ -86,7 +96,7 @@ pub struct BuildContext<'a> {
     /// The robot model.
     pub model: &'a Arc<G1Model>,
     /// Initial-state randomization (`[env.reset]`), for the task's resets.
-    pub reset: &'a crate::env::ResetConfig,
+    pub reset: &'a reset::ResetConfig,
 }
 
 /// Everything the generic loops need from a task for one run.

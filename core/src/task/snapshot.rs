@@ -9,8 +9,7 @@ use physhsi_math::{Quat, Vec3, projected_gravity, to_local};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-/// Number of actuated joints of the 29-DoF G1.
-pub const NUM_JOINTS: usize = 29;
+pub use physhsi_sim::NUM_JOINTS;
 
 /// A vector over the 29 joints, in `config/joint_id.txt` order.
 pub type JointVec = [f32; NUM_JOINTS];

@@ -4,10 +4,11 @@
 use crate::rewards::SitRewardConfig;
 use physhsi_core::Profile;
 use physhsi_core::task::SceneSet;
+use physhsi_core::task::kit::object_mask::ObjectMaskConfig;
+use physhsi_core::task::kit::placement::AroundRobot;
+pub use physhsi_core::task::kit::random::Range;
+use physhsi_core::task::kit::termination::UprightLimits;
 use serde::{Deserialize, Serialize};
-
-/// A uniform range `[lo, hi]`.
-pub type Range = [f32; 2];
 
 /// Where the chair goes and what it looks like (paper appendix "Scene Randomization").
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -30,6 +31,25 @@ pub struct SceneConfig {
     pub thickness: f32,
     /// The chair's +x faces the robot within ± this angle (rad), spec §5.3 (3π/8).
     pub yaw_spread: f32,
+    /// Reverse curriculum for default-pose starts in `in_distribution` mode (our lever, not the
+    /// paper's): the chair is placed relative to the robot as the clip places it relative to its
+    /// pelvis at a phase drawn U(lo, hi) (fraction of the clip's duration), moved back to the
+    /// latest earlier instant at which it is at least `min_distance` away. `[0, 0]` (the
+    /// default) is the clip's first frame: the paper's in-distribution scene, which evaluation
+    /// always uses.
+    #[serde(default = "clip_start")]
+    pub clip_phase: Range,
+}
+
+fn clip_start() -> Range {
+    [0.0, 0.0]
+}
+
+impl SceneConfig {
+    /// The placement rule of `full` scenes.
+    pub fn around_robot(&self) -> AroundRobot {
+        AroundRobot { offset: self.offset, min_distance: self.min_distance, yaw_spread: self.yaw_spread }
+    }
 }
 
 /// Hybrid reference-state initialization (paper §III-B, spec §5.1).
@@ -42,28 +62,6 @@ pub struct RsiConfig {
     pub loco_weight: f32,
     /// Weight of the sitDown skill.
     pub sit_weight: f32,
-}
-
-/// The chair's perception model in training (paper "Object Localization" rows, spec §2.5).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct MaskConfig {
-    /// Per-episode distance below which the tag is read (fine estimate), U(lo, hi) (release
-    /// U(0.7, 2.0); the paper gives no value and this is used for both).
-    pub tag_distance: Range,
-    /// Coarse estimate: per-episode position offset per horizontal axis, U(±this) (paper ±0.05,
-    /// release ±0.2).
-    pub coarse_offset_xy: f32,
-    /// Coarse estimate: vertical offset, U(±this) (paper ±0.05, release ±0.4).
-    pub coarse_offset_z: f32,
-    /// Per-step position noise per axis, U(±this) (paper ±0.05, release ±0.1).
-    pub position_noise: f32,
-    /// Per-episode rotation offset angle, U(±this) degrees (±5).
-    pub rotation_offset_deg: f32,
-    /// Per-step rotation noise angle, U(±this) degrees (±5).
-    pub rotation_noise_deg: f32,
-    /// Draw rotation axes from the positive octant only, as the release does (spec §2.5).
-    pub positive_octant_axes: bool,
 }
 
 /// Success test (paper appendix "Success Rate Evaluation").
@@ -90,12 +88,19 @@ pub struct SitDownConfig {
     pub scene: SceneConfig,
     /// Reference-state initialization.
     pub rsi: RsiConfig,
-    /// Perception model.
-    pub mask: MaskConfig,
+    /// Perception model of the chair.
+    pub mask: ObjectMaskConfig,
     /// Reward forms and weights.
     pub rewards: SitRewardConfig,
     /// Success test.
     pub success: SuccessConfig,
+    /// Early termination: the release's tilt band and sitdown's pelvis height limit, 0.28 m.
+    #[serde(default = "termination")]
+    pub termination: UprightLimits,
+}
+
+fn termination() -> UprightLimits {
+    UprightLimits::release(0.28)
 }
 
 impl SitDownConfig {
@@ -112,19 +117,13 @@ impl SitDownConfig {
                 size: [0.3, 0.6],
                 thickness: 0.02,
                 yaw_spread: 3.0 * std::f32::consts::PI / 8.0,
+                clip_phase: clip_start(),
             },
             rsi: RsiConfig { reference_probability: 0.8, loco_weight: 0.8, sit_weight: 0.2 },
-            mask: MaskConfig {
-                tag_distance: [0.7, 2.0],
-                coarse_offset_xy: 0.05,
-                coarse_offset_z: 0.05,
-                position_noise: 0.05,
-                rotation_offset_deg: 5.0,
-                rotation_noise_deg: 5.0,
-                positive_octant_axes: false,
-            },
+            mask: ObjectMaskConfig::paper(),
             rewards: SitRewardConfig::paper(),
             success: SuccessConfig { distance: 0.1, heading_deg: 15.0 },
+            termination: termination(),
         };
         match profile {
             Profile::Paper => paper,
@@ -136,13 +135,7 @@ impl SitDownConfig {
                     thickness: 0.01,
                     ..paper.scene
                 },
-                mask: MaskConfig {
-                    coarse_offset_xy: 0.2,
-                    coarse_offset_z: 0.4,
-                    position_noise: 0.1,
-                    positive_octant_axes: true,
-                    ..paper.mask
-                },
+                mask: ObjectMaskConfig::official(),
                 rewards: SitRewardConfig::official(),
                 ..paper
             },

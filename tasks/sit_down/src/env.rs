@@ -1,16 +1,17 @@
 //! The per-environment part of sit_down: scene, hybrid RSI resets, termination and success.
 
 use crate::config::SitDownConfig;
-use crate::mask::ChairMask;
 use crate::rewards::CHAIR;
 use crate::scene::{ChairPlacement, random_chair, random_size};
-use physhsi_core::env::{ResetConfig, default_state, reference_state};
 use physhsi_core::motion::features::ObjectPose;
-use physhsi_core::motion::library::MotionLib;
-use physhsi_core::motion::rsi::RsiSampler;
 use physhsi_core::sim::{ObjectId, World};
+use physhsi_core::task::kit::hybrid_rsi::HybridRsi;
+use physhsi_core::task::kit::object_mask::StaticObjectMask;
+use physhsi_core::task::kit::placement::ClipRelative;
+use physhsi_core::task::kit::random::uniform;
+use physhsi_core::task::reset::{ResetConfig, default_state, reference_state};
 use physhsi_core::task::{Mask, SceneSet, Snapshot, TaskEnv, Termination};
-use physhsi_math::{Quat, Vec3, euler_xyz, heading, heading_quat, wrap_angle};
+use physhsi_math::{Quat, Vec3, heading, wrap_angle};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use std::sync::Arc;
@@ -26,10 +27,8 @@ fn default_root(height: f32) -> (Vec3, Quat) {
 
 /// The reference motions and how resets use them.
 pub struct Motion {
-    /// The motion library of the task's skills.
-    pub lib: Arc<MotionLib>,
-    /// Skill sampler for reference-state resets.
-    pub rsi: RsiSampler,
+    /// Reference-state resets (and the motion library they draw from).
+    pub rsi: HybridRsi,
     /// Index of the sitDown skill in the library.
     pub sit_skill: Option<usize>,
 }
@@ -41,14 +40,14 @@ pub struct SitDownEnv {
     motion: Option<Arc<Motion>>,
     chair: Option<ObjectId>,
     placement: ChairPlacement,
-    mask: ChairMask,
+    mask: StaticObjectMask,
     reference_reset: bool,
 }
 
 impl SitDownEnv {
     /// An environment with `cfg`; `motion` enables reference-state resets.
     pub fn new(cfg: SitDownConfig, reset_cfg: ResetConfig, motion: Option<Arc<Motion>>) -> Self {
-        let mask = ChairMask::new(cfg.mask.clone());
+        let mask = StaticObjectMask::new(cfg.mask.clone());
         let placement = ChairPlacement { seat: Vec3::new(2.0, 0.0, 0.45), yaw: 0.0, size: [0.4, 0.4] };
         Self { cfg, reset_cfg, motion, chair: None, placement, mask, reference_reset: false }
     }
@@ -73,7 +72,8 @@ impl SitDownEnv {
 }
 
 /// A chair placed relative to the robot exactly as a random sitDown clip places it relative to
-/// its starting pelvis (position in the start heading frame, relative yaw); `None` without clips.
+/// its pelvis at a phase drawn from `cfg.scene.clip_phase` (the first frame by default), no
+/// closer than `min_distance` ([`ClipRelative`]); `None` without clips.
 fn in_distribution_chair(
     motion: &Motion,
     cfg: &SitDownConfig,
@@ -82,19 +82,14 @@ fn in_distribution_chair(
     rng: &mut ChaCha8Rng,
 ) -> Option<ChairPlacement> {
     let skill = motion.sit_skill?;
+    let lib = motion.rsi.lib();
     let clips: Vec<usize> =
-        motion.lib.clips().iter().enumerate().filter(|(_, c)| c.skill == skill).map(|(i, _)| i).collect();
+        lib.clips().iter().enumerate().filter(|(_, c)| c.skill == skill).map(|(i, _)| i).collect();
     let clip = *clips.get(rng.random_range(0..clips.len().max(1)))?;
-    let start = motion.lib.state(clip, 0.0, true);
-    let chair = start.object?;
-    let rel = heading_quat(&start.root_rot).inverse_transform_vector(&(chair.pos - start.root_pos));
-    let rel_yaw = heading(&chair.rot) - heading(&start.root_rot);
-    let seat_xy = robot_pos + heading_quat(robot_rot).transform_vector(&rel);
-    Some(ChairPlacement {
-        seat: Vec3::new(seat_xy.x, seat_xy.y, chair.pos.z),
-        yaw: heading(robot_rot) + rel_yaw,
-        size: random_size(&cfg.scene, rng),
-    })
+    let time = uniform(rng, cfg.scene.clip_phase).clamp(0.0, 1.0) * lib.duration(clip);
+    let relation = ClipRelative::of_clip(lib, clip, time, cfg.scene.min_distance)?;
+    let (seat, yaw) = relation.place(robot_pos, robot_rot);
+    Some(ChairPlacement { seat, yaw, size: random_size(&cfg.scene, rng) })
 }
 
 fn seat_of(s: &Snapshot) -> Option<(Vec3, f32)> {
@@ -115,10 +110,10 @@ impl TaskEnv for SitDownEnv {
 
     fn reset(&mut self, world: &mut World, rng: &mut ChaCha8Rng) -> anyhow::Result<()> {
         let motion = self.motion.clone();
-        self.reference_reset = motion.is_some() && rng.random::<f32>() < self.cfg.rsi.reference_probability;
-        let robot = match (&motion, self.reference_reset) {
-            (Some(m), true) => {
-                let drawn = m.rsi.sample(&m.lib, rng);
+        let drawn = motion.as_ref().and_then(|m| m.rsi.draw(rng));
+        self.reference_reset = drawn.is_some();
+        let robot = match (&motion, drawn) {
+            (Some(m), Some(drawn)) => {
                 let state = reference_state(world, &drawn.state, Vec3::zeros(), &self.reset_cfg, rng);
                 let from_clip = (Some(drawn.skill) == m.sit_skill).then_some(drawn.state.object).flatten();
                 self.placement = match from_clip {
@@ -159,14 +154,7 @@ impl TaskEnv for SitDownEnv {
     }
 
     fn termination(&self, s: &Snapshot) -> Option<Termination> {
-        let (roll, pitch, _) = euler_xyz(&s.base.rot);
-        if roll.abs() > 0.5 || (pitch - 0.25).abs() > 0.85 {
-            Some("tilt")
-        } else if s.base.pos.z < 0.28 {
-            Some("pelvis_low")
-        } else {
-            None
-        }
+        self.cfg.termination.check(s)
     }
 
     fn info(&self, s: &Snapshot, out: &mut [f32]) {

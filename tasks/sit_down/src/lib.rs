@@ -2,14 +2,13 @@
 //! platform) and sits on it (paper appendix "Sit Down and Lie Down").
 //!
 //! - scene: [`scene`] (chair placement), randomized per episode;
-//! - observations: 9-D chair pose through the [`mask::ChairMask`] ([`observation`]);
+//! - observations: the 9-D chair pose through a static-object mask (both from the task kit,
+//!   [`physhsi_core::task::kit`]);
 //! - rewards: [`rewards`] r_loco and r_sit (paper and release forms);
 //! - resets, termination and success: [`env`].
 
 pub mod config;
 pub mod env;
-pub mod mask;
-pub mod observation;
 pub mod rewards;
 pub mod scene;
 
@@ -18,10 +17,11 @@ use env::{INFO_NAMES, Motion, SitDownEnv};
 use physhsi_core::Profile;
 use physhsi_core::motion::features::AmpLayout;
 use physhsi_core::motion::library::{LibraryOptions, MotionLib};
-use physhsi_core::motion::rsi::RsiSampler;
 use physhsi_core::motion::skills::SkillConfig;
+use physhsi_core::task::kit::hybrid_rsi::HybridRsi;
+use physhsi_core::task::kit::object_observation::ObjectPoseObservation;
 use physhsi_core::task::{BuildContext, SceneSet, Task, TaskBuild, WeightedReward};
-use rewards::{LocoReward, SitReward};
+use rewards::{CHAIR, SitReward, loco_reward};
 use std::sync::Arc;
 
 /// Registered name of the task.
@@ -56,7 +56,13 @@ impl Task for SitDown {
             "task.rsi.reference_probability=0.0".into(),
             "env.reset.default_root_velocity=0.0".into(),
             format!("task.scene.mode={}", scenes.as_str()),
+            "task.scene.clip_phase=[0.0, 0.0]".into(),
         ]
+    }
+
+    fn reference_start_overrides(&self) -> Option<Vec<String>> {
+        // The skill mix stays the config's (`task.rsi.loco_weight`, `task.rsi.sit_weight`).
+        Some(vec!["task.rsi.reference_probability=1.0".into()])
     }
 
     fn build(&self, ctx: &BuildContext<'_>) -> anyhow::Result<TaskBuild> {
@@ -70,14 +76,19 @@ impl Task for SitDown {
             Profile::Official => LibraryOptions::official("sitdown"),
         };
         let lib = Arc::new(MotionLib::from_skill_config(&skills, options)?);
-        let rsi = RsiSampler::new(&lib, &[("loco", cfg.rsi.loco_weight), ("sitDown", cfg.rsi.sit_weight)])?;
-        let motion = Arc::new(Motion { sit_skill: lib.skill_index("sitDown").ok(), rsi, lib: lib.clone() });
+        let rsi = HybridRsi::new(
+            lib.clone(),
+            "task.rsi.reference_probability",
+            cfg.rsi.reference_probability,
+            &[("loco", cfg.rsi.loco_weight), ("sitDown", cfg.rsi.sit_weight)],
+        )?;
+        let motion = Arc::new(Motion { sit_skill: lib.skill_index("sitDown").ok(), rsi });
         let amp_layout = match ctx.profile {
             Profile::Paper => AmpLayout::PAPER_SIT_DOWN,
             Profile::Official => AmpLayout::SIT_DOWN,
         };
         let rewards = vec![
-            WeightedReward::new(LocoReward::new(cfg.rewards.clone()), cfg.rewards.loco_weight),
+            WeightedReward::new(loco_reward(&cfg.rewards), cfg.rewards.loco_weight),
             WeightedReward::new(SitReward::new(cfg.rewards.clone()), cfg.rewards.sit_weight),
         ];
         let reset_cfg = ctx.reset.clone();
@@ -85,7 +96,7 @@ impl Task for SitDown {
         Ok(TaskBuild {
             episode_length_s: cfg.episode_length_s,
             rewards,
-            task_observation: Box::new(observation::ChairObservation),
+            task_observation: Box::new(ObjectPoseObservation::new(CHAIR, 0)),
             task_obs_in_history: ctx.profile == Profile::Paper,
             amp_layout: Some(amp_layout),
             motion: Some(lib),

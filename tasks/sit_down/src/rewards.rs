@@ -1,4 +1,5 @@
-//! The sit_down task rewards: r_loco (walk to the chair) and r_sit (sit on it), paper and release.
+//! The sit_down task rewards: r_loco (walk to the chair, the kit's [`ApproachReward`]) and r_sit
+//! (sit on it), paper and release.
 //!
 //! Paper (appendix "Sit Down and Lie Down", with r_loco from "Carry Box"):
 //! - r_loco = 1.5 if d_xy < 0.7, else 1.0·exp(−5(0.85 − d*·v_xy)²) + 0.5·exp(−0.75|Δθ(d*, d_b)|);
@@ -19,6 +20,9 @@
 //! F + exp(−3‖p_pc − p_chair‖) + H_s + exp(−0.75|wrap(ψ − ψ_chair)|) with the pelvis-contact
 //! point p_pc, F = 1 − d_xy/0.7 (1 below 0.3 m) and the height term only within 0.3 m.
 
+use physhsi_core::task::kit::approach::{ApproachConfig, ApproachReward};
+use physhsi_core::task::kit::forms::yaw_error;
+pub use physhsi_core::task::kit::forms::{RewardForm, YawError};
 use physhsi_core::task::{Reward, RewardGroup, Snapshot};
 use physhsi_math::{Vec3, heading, wrap_angle};
 use serde::{Deserialize, Serialize};
@@ -31,26 +35,6 @@ pub enum HeightTerm {
     Absolute,
     /// exp(−5(p_o,z − p_b,z)) exactly as printed; rewards standing tall next to the chair.
     LiteralSigned,
-}
-
-/// How yaw errors are measured.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum YawError {
-    /// Wrapped to (−π, π]: the intent.
-    Wrapped,
-    /// atan2(a) − atan2(b) unwrapped, as printed.
-    Literal,
-}
-
-/// Which formulas the sit_down rewards follow.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum RewardForm {
-    /// The paper's appendix (with the intent fixes selected by [`HeightTerm`] and [`YawError`]).
-    Paper,
-    /// The released code (spec §4.3).
-    Official,
 }
 
 /// Parameters of the two task terms (`[task.rewards]`).
@@ -91,6 +75,21 @@ impl SitRewardConfig {
     pub fn official() -> Self {
         Self { form: RewardForm::Official, ..Self::paper() }
     }
+
+    /// r_loco's parameters.
+    pub fn approach(&self) -> ApproachConfig {
+        ApproachConfig {
+            form: self.form,
+            yaw_error: self.yaw_error,
+            target_speed: self.target_speed,
+            near_distance: self.near_distance,
+        }
+    }
+}
+
+/// r_loco toward the chair ([`ApproachReward`]), logged as `loco`.
+pub fn loco_reward(cfg: &SitRewardConfig) -> ApproachReward {
+    ApproachReward::new("loco", CHAIR, cfg.approach())
 }
 
 /// Name of the chair object in the scene.
@@ -101,55 +100,6 @@ fn chair(s: &Snapshot) -> Option<(Vec3, f32)> {
     let c = s.object(CHAIR)?;
     let top = c.pose.pos + c.pose.rot.transform_vector(&Vec3::new(0.0, 0.0, c.half_extents.z));
     Some((top, heading(&c.pose.rot)))
-}
-
-fn yaw_error(kind: YawError, target: f32, current: f32) -> f32 {
-    match kind {
-        YawError::Wrapped => wrap_angle(target - current),
-        YawError::Literal => target - current,
-    }
-}
-
-/// Walking toward the chair: speed along the direction to it and heading toward it.
-#[derive(Debug, Clone)]
-pub struct LocoReward {
-    cfg: SitRewardConfig,
-}
-
-impl LocoReward {
-    /// The term with `cfg`.
-    pub fn new(cfg: SitRewardConfig) -> Self {
-        Self { cfg }
-    }
-}
-
-impl Reward for LocoReward {
-    fn name(&self) -> &str {
-        "loco"
-    }
-
-    fn group(&self) -> RewardGroup {
-        RewardGroup::Task
-    }
-
-    fn compute(&self, s: &Snapshot) -> f32 {
-        let Some((chair_pos, _)) = chair(s) else { return 0.0 };
-        let to_chair = (chair_pos - s.base.pos).xy();
-        let d_xy = to_chair.norm();
-        let (heading_weight, saturated) = match self.cfg.form {
-            RewardForm::Paper => (0.5, 1.5),
-            RewardForm::Official => (1.0, 2.0),
-        };
-        if d_xy < self.cfg.near_distance {
-            return saturated;
-        }
-        let dir = to_chair / d_xy;
-        let speed = dir.dot(&s.base.lin_vel.xy());
-        let yaw_kind =
-            if self.cfg.form == RewardForm::Official { YawError::Wrapped } else { self.cfg.yaw_error };
-        let err = yaw_error(yaw_kind, dir.y.atan2(dir.x), heading(&s.base.rot));
-        (-5.0 * (self.cfg.target_speed - speed).powi(2)).exp() + heading_weight * (-0.75 * err.abs()).exp()
-    }
 }
 
 /// Sitting on the chair: position, height and heading terms near the chair.
@@ -228,24 +178,12 @@ mod tests {
         assert!((a - b).abs() < 1e-4, "{a} != {b}");
     }
 
-    #[test]
-    fn loco_far_from_the_chair_matches_the_paper_formula() {
-        // Robot at the origin facing +x, walking at 0.5 m/s along +x; chair 3 m ahead at 45°.
-        let mut s = with_chair(resting_snapshot(), 3.0, 3.0, 0.45);
-        s.base.lin_vel = Vec3::new(0.5, 0.0, 0.0);
-        let d = 0.5 * std::f32::consts::FRAC_1_SQRT_2; // speed along the direction to the chair
-        let yaw_err = std::f32::consts::FRAC_PI_4;
-        let want = (-5.0 * (0.85f32 - d).powi(2)).exp() + 0.5 * (-0.75 * yaw_err).exp();
-        close(LocoReward::new(SitRewardConfig::paper()).compute(&s), want);
-        let want_release = (-5.0 * (0.85f32 - d).powi(2)).exp() + 1.0 * (-0.75 * yaw_err).exp();
-        close(LocoReward::new(SitRewardConfig::official()).compute(&s), want_release);
-    }
-
+    /// r_loco itself is tested in the kit; here: it walks toward the chair.
     #[test]
     fn loco_saturates_near_the_chair() {
         let s = with_chair(resting_snapshot(), 0.5, 0.0, 0.45);
-        close(LocoReward::new(SitRewardConfig::paper()).compute(&s), 1.5);
-        close(LocoReward::new(SitRewardConfig::official()).compute(&s), 2.0);
+        close(loco_reward(&SitRewardConfig::paper()).compute(&s), 1.5);
+        close(loco_reward(&SitRewardConfig::official()).compute(&s), 2.0);
     }
 
     #[test]

@@ -1,6 +1,7 @@
 //! Placing the chair: a thin static platform whose top surface is the seat.
 
 use crate::config::SceneConfig;
+use physhsi_core::task::kit::random::uniform;
 use physhsi_math::{Quat, Vec3};
 use rand::Rng;
 
@@ -32,10 +33,6 @@ impl ChairPlacement {
     }
 }
 
-fn uniform(rng: &mut impl Rng, [lo, hi]: [f32; 2]) -> f32 {
-    if hi > lo { rng.random_range(lo..=hi) } else { lo }
-}
-
 /// Draws a seat size for `cfg`.
 pub fn random_size(cfg: &SceneConfig, rng: &mut impl Rng) -> [f32; 2] {
     [uniform(rng, cfg.size), uniform(rng, cfg.size)]
@@ -44,14 +41,7 @@ pub fn random_size(cfg: &SceneConfig, rng: &mut impl Rng) -> [f32; 2] {
 /// A chair anywhere in the task space around the pelvis at `pelvis_xy`, its +x roughly facing the
 /// robot (within ±`yaw_spread`), at least `min_distance` away.
 pub fn random_chair(cfg: &SceneConfig, pelvis_xy: [f32; 2], rng: &mut impl Rng) -> ChairPlacement {
-    let (dx, dy) = loop {
-        let (dx, dy) = (uniform(rng, cfg.offset), uniform(rng, cfg.offset));
-        if dx.hypot(dy) >= cfg.min_distance {
-            break (dx, dy);
-        }
-    };
-    let toward_robot = (-dy).atan2(-dx);
-    let yaw = toward_robot + uniform(rng, [-cfg.yaw_spread, cfg.yaw_spread]);
+    let (dx, dy, yaw) = cfg.around_robot().draw(rng);
     ChairPlacement {
         seat: Vec3::new(pelvis_xy[0] + dx, pelvis_xy[1] + dy, uniform(rng, cfg.height)),
         yaw,

@@ -23,8 +23,7 @@ use rapier3d_urdf::{UrdfLoaderOptions, UrdfRobot};
 use std::path::Path;
 use std::sync::Arc;
 
-/// Number of actuated joints of the 29-DoF G1.
-pub const NUM_JOINTS: usize = 29;
+pub use physhsi_assets::joints::NUM_JOINTS;
 
 /// A per-joint array in `joint_id.txt` order.
 pub type JointArray = [f32; NUM_JOINTS];
@@ -89,33 +88,6 @@ fn read(path: &Path) -> Result<String> {
     std::fs::read_to_string(path).map_err(|source| SimError::Io { path: path.to_path_buf(), source })
 }
 
-/// Parses `joint_id.txt`: lines `<index> <name>`, indices 0..29 in order.
-fn parse_joint_order(path: &Path, text: &str) -> Result<Vec<String>> {
-    let err = |message: String| SimError::JointOrder { path: path.to_path_buf(), message };
-    let mut names = Vec::new();
-    for (line_no, line) in text.lines().enumerate() {
-        let line = line.trim();
-        if line.is_empty() {
-            continue;
-        }
-        let mut parts = line.split_whitespace();
-        let (Some(idx), Some(name), None) = (parts.next(), parts.next(), parts.next()) else {
-            return Err(err(format!(
-                "line {}: expected `<index> <joint name>`, found `{line}`",
-                line_no + 1
-            )));
-        };
-        if idx.parse::<usize>().ok() != Some(names.len()) {
-            return Err(err(format!("line {}: expected index {}, found `{idx}`", line_no + 1, names.len())));
-        }
-        names.push(name.to_string());
-    }
-    if names.len() != NUM_JOINTS {
-        return Err(err(format!("expected {NUM_JOINTS} joints, found {}", names.len())));
-    }
-    Ok(names)
-}
-
 impl G1Model {
     /// Loads `assets/g1/urdf/g1_29dof.urdf` and `config/joint_id.txt` from the shared data.
     pub fn load(assets: &physhsi_assets::Assets, options: &ModelOptions) -> Result<Arc<G1Model>> {
@@ -140,7 +112,19 @@ impl G1Model {
         let (loaded, urdf) = load(MeshConverter::Aabb)?;
         let (loaded_obb, _) = load(MeshConverter::Obb)?;
         let tree = tree::build(&urdf).map_err(urdf_err)?;
-        let order = parse_joint_order(order_path, &read(order_path)?)?;
+        let order =
+            physhsi_assets::joints::parse_joint_ids(&read(order_path)?).map_err(|(line, reason)| {
+                SimError::JointOrder {
+                    path: order_path.to_path_buf(),
+                    message: format!("line {line}: {reason}"),
+                }
+            })?;
+        if order.len() != NUM_JOINTS {
+            return Err(SimError::JointOrder {
+                path: order_path.to_path_buf(),
+                message: format!("expected {NUM_JOINTS} joints, found {}", order.len()),
+            });
+        }
         if tree.joints.len() != NUM_JOINTS {
             return Err(urdf_err(format!(
                 "expected {NUM_JOINTS} revolute joints, found {}",

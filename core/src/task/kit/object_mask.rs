@@ -1,44 +1,79 @@
-//! The chair's training-time perception model: a coarse estimate until the robot is within the
-//! episode's tag distance, then the true pose; per-episode offsets and per-step noise on top.
+//! The training-time perception model of a static object (a chair, a bed): a coarse estimate
+//! until the robot is within the episode's tag distance, then the true pose; per-episode
+//! offsets and per-step noise on top.
 //!
 //! Coarse state (beyond the tag distance): position + per-episode offset, orientation = the world
 //! identity (what a user-given coarse position carries, paper §IV-A). Fine state: the true pose.
 //! Both get per-step position noise and a rotation by the per-episode offset and per-step noise
 //! rotations (spec §2.5, paper table "Object Localization").
 
-use crate::config::MaskConfig;
-use physhsi_core::task::{EstimateState, Mask, ObjectEstimate, Pose, Snapshot, estimate_in_base};
+use super::random::{Range, random_rotation, symmetric, uniform};
+use crate::task::{EstimateState, Mask, ObjectEstimate, Pose, Snapshot, estimate_in_base};
 use physhsi_math::{Quat, Vec3};
-use rand::{Rng, RngCore};
+use rand::RngCore;
+use serde::{Deserialize, Serialize};
 
-/// Per-env chair mask.
+/// The training-time perception model of a static object (`[task.mask]`; paper "Object
+/// Localization" rows, spec §2.5).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectMaskConfig {
+    /// Per-episode distance below which the tag is read (fine estimate), U(lo, hi) (release
+    /// U(0.7, 2.0); the paper gives no value and this is used for both).
+    pub tag_distance: Range,
+    /// Coarse estimate: per-episode position offset per horizontal axis, U(±this) (paper ±0.05,
+    /// release ±0.2).
+    pub coarse_offset_xy: f32,
+    /// Coarse estimate: vertical offset, U(±this) (paper ±0.05, release ±0.4).
+    pub coarse_offset_z: f32,
+    /// Per-step position noise per axis, U(±this) (paper ±0.05, release ±0.1).
+    pub position_noise: f32,
+    /// Per-episode rotation offset angle, U(±this) degrees (±5).
+    pub rotation_offset_deg: f32,
+    /// Per-step rotation noise angle, U(±this) degrees (±5).
+    pub rotation_noise_deg: f32,
+    /// Draw rotation axes from the positive octant only, as the release does (spec §2.5).
+    pub positive_octant_axes: bool,
+}
+
+impl ObjectMaskConfig {
+    /// The paper's values (the tag distance is the release's: the paper gives none).
+    pub fn paper() -> Self {
+        Self {
+            tag_distance: [0.7, 2.0],
+            coarse_offset_xy: 0.05,
+            coarse_offset_z: 0.05,
+            position_noise: 0.05,
+            rotation_offset_deg: 5.0,
+            rotation_noise_deg: 5.0,
+            positive_octant_axes: false,
+        }
+    }
+
+    /// The release's values (spec §2.5).
+    pub fn official() -> Self {
+        Self {
+            coarse_offset_xy: 0.2,
+            coarse_offset_z: 0.4,
+            position_noise: 0.1,
+            positive_octant_axes: true,
+            ..Self::paper()
+        }
+    }
+}
+
+/// Per-env mask of one static object.
 #[derive(Debug, Clone)]
-pub struct ChairMask {
-    cfg: MaskConfig,
+pub struct StaticObjectMask {
+    cfg: ObjectMaskConfig,
     tag_distance: f32,
     coarse_offset: Vec3,
     rotation_offset: Quat,
 }
 
-fn symmetric(rng: &mut dyn RngCore, half: f32) -> f32 {
-    if half > 0.0 { rng.random_range(-half..=half) } else { 0.0 }
-}
-
-fn random_rotation(rng: &mut dyn RngCore, max_deg: f32, positive_octant: bool) -> Quat {
-    let angle = symmetric(rng, max_deg.to_radians());
-    let mut axis = Vec3::new(rng.random::<f32>(), rng.random::<f32>(), rng.random::<f32>());
-    if !positive_octant {
-        axis = axis.map(|c| 2.0 * c - 1.0);
-    }
-    match nalgebra::Unit::try_new(axis, 1e-6) {
-        Some(axis) => Quat::from_axis_angle(&axis, angle),
-        None => Quat::identity(),
-    }
-}
-
-impl ChairMask {
+impl StaticObjectMask {
     /// A mask with `cfg`; call [`Mask::reset`] before use.
-    pub fn new(cfg: MaskConfig) -> Self {
+    pub fn new(cfg: ObjectMaskConfig) -> Self {
         Self {
             tag_distance: cfg.tag_distance[0],
             cfg,
@@ -53,10 +88,9 @@ impl ChairMask {
     }
 }
 
-impl Mask for ChairMask {
+impl Mask for StaticObjectMask {
     fn reset(&mut self, rng: &mut dyn RngCore) {
-        let [lo, hi] = self.cfg.tag_distance;
-        self.tag_distance = if hi > lo { rng.random_range(lo..=hi) } else { lo };
+        self.tag_distance = uniform(rng, self.cfg.tag_distance);
         self.coarse_offset = Vec3::new(
             symmetric(rng, self.cfg.coarse_offset_xy),
             symmetric(rng, self.cfg.coarse_offset_xy),
@@ -84,19 +118,22 @@ impl Mask for ChairMask {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::SitDownConfig;
-    use physhsi_core::Profile;
-    use physhsi_core::task::test_support::resting_snapshot;
+    use crate::task::test_support::resting_snapshot;
     use rand::SeedableRng;
 
-    fn quiet(cfg: &MaskConfig) -> MaskConfig {
-        MaskConfig { position_noise: 0.0, rotation_noise_deg: 0.0, rotation_offset_deg: 0.0, ..cfg.clone() }
+    fn quiet(cfg: &ObjectMaskConfig) -> ObjectMaskConfig {
+        ObjectMaskConfig {
+            position_noise: 0.0,
+            rotation_noise_deg: 0.0,
+            rotation_offset_deg: 0.0,
+            ..cfg.clone()
+        }
     }
 
     #[test]
     fn far_chairs_are_coarse_with_identity_orientation_and_near_ones_fine() {
-        let cfg = quiet(&SitDownConfig::for_profile(Profile::Paper).mask);
-        let mut mask = ChairMask::new(cfg);
+        let cfg = quiet(&ObjectMaskConfig::paper());
+        let mut mask = StaticObjectMask::new(cfg);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
         mask.reset(&mut rng);
         let s = resting_snapshot();
@@ -115,8 +152,8 @@ mod tests {
 
     #[test]
     fn noise_and_offsets_stay_within_their_ranges() {
-        let cfg = SitDownConfig::for_profile(Profile::Official).mask;
-        let mut mask = ChairMask::new(cfg.clone());
+        let cfg = ObjectMaskConfig::official();
+        let mut mask = StaticObjectMask::new(cfg.clone());
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
         let s = resting_snapshot();
         let truth = Pose::new(Vec3::new(0.3, 0.0, 0.45), Quat::identity());

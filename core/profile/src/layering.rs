@@ -1,0 +1,185 @@
+//! The one rule by which configuration layers are laid over each other (profile defaults, a
+//! config file, `--set` overrides, a checkpoint's stored config over today's defaults).
+//!
+//! Merging is strict: a key that the base does not have is a typo and an error that lists the
+//! keys that do exist, and a value of the wrong type is an error that names the expected type
+//! (an integer is accepted where the base has a float). Tables merge key by key, with two
+//! exceptions: an empty table in the base is open (free-form sections accept any keys), and a
+//! table that names a different variant than the base's (`kind = …`, e.g.
+//! `learn.reward.style`) replaces it whole, so that fields of the other variant do not leak in;
+//! its own fields are checked when the owner deserializes it.
+
+use toml::{Table, Value};
+
+/// Why a layer could not be laid over its base.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LayerError {
+    /// A key that the defaults do not have.
+    #[error("{source_name}: unknown config key `{key}`; known keys{at}: {known}")]
+    UnknownKey {
+        /// Where the key came from (a file path or `--set`).
+        source_name: String,
+        /// The full dotted key.
+        key: String,
+        /// " in `section`" or empty at the top level.
+        at: String,
+        /// Comma-separated known keys at that level.
+        known: String,
+    },
+    /// A value of the wrong type.
+    #[error("{source_name}: config key `{key}` = {value} has type {found}, expected {expected}")]
+    WrongType {
+        /// Where the value came from.
+        source_name: String,
+        /// The full dotted key.
+        key: String,
+        /// The offending value, as TOML.
+        value: String,
+        /// Its type.
+        found: &'static str,
+        /// The type of the default.
+        expected: &'static str,
+    },
+}
+
+/// The key of a table that names which variant of a tagged enum it holds.
+pub const VARIANT_KEY: &str = "kind";
+
+fn type_name(v: &Value) -> &'static str {
+    match v {
+        Value::String(_) => "string",
+        Value::Integer(_) => "integer",
+        Value::Float(_) => "float",
+        Value::Boolean(_) => "boolean",
+        Value::Datetime(_) => "datetime",
+        Value::Array(_) => "array",
+        Value::Table(_) => "table",
+    }
+}
+
+fn join_key(prefix: &str, key: &str) -> String {
+    if prefix.is_empty() { key.to_string() } else { format!("{prefix}.{key}") }
+}
+
+/// Checks that `new` may replace `old` and returns the value to store (integers are accepted
+/// where the default is a float and stored as floats).
+fn coerce(old: &Value, new: &Value, key: &str, source_name: &str) -> Result<Value, LayerError> {
+    match (old, new) {
+        (Value::Float(_), Value::Integer(i)) => Ok(Value::Float(*i as f64)),
+        (a, b) if std::mem::discriminant(a) == std::mem::discriminant(b) => Ok(new.clone()),
+        _ => Err(LayerError::WrongType {
+            source_name: source_name.to_string(),
+            key: key.to_string(),
+            value: new.to_string(),
+            found: type_name(new),
+            expected: type_name(old),
+        }),
+    }
+}
+
+/// Whether `overlay` names a variant (`kind`) other than the one `base` holds.
+fn names_another_variant(base: &Table, overlay: &Table) -> bool {
+    matches!((base.get(VARIANT_KEY), overlay.get(VARIANT_KEY)), (Some(a), Some(b)) if a != b)
+}
+
+/// Merges `overlay` into `base` by the module's rule; `prefix` is the dotted path of `base`
+/// (empty at the top) and `source_name` names the layer in errors.
+pub fn merge_strict(
+    base: &mut Table,
+    overlay: &Table,
+    prefix: &str,
+    source_name: &str,
+) -> Result<(), LayerError> {
+    let open = base.is_empty();
+    for (key, new) in overlay {
+        let full = join_key(prefix, key);
+        match base.get_mut(key) {
+            Some(Value::Table(sub)) => match new {
+                Value::Table(new_sub) if names_another_variant(sub, new_sub) => *sub = new_sub.clone(),
+                Value::Table(new_sub) => merge_strict(sub, new_sub, &full, source_name)?,
+                other => {
+                    return Err(LayerError::WrongType {
+                        source_name: source_name.to_string(),
+                        key: full,
+                        value: other.to_string(),
+                        found: type_name(other),
+                        expected: "table",
+                    });
+                }
+            },
+            Some(old) => *old = coerce(old, new, &full, source_name)?,
+            None if open => {
+                base.insert(key.clone(), new.clone());
+            }
+            None => {
+                let mut known: Vec<&str> = base.keys().map(String::as_str).collect();
+                known.sort_unstable();
+                return Err(LayerError::UnknownKey {
+                    source_name: source_name.to_string(),
+                    key: full,
+                    at: if prefix.is_empty() { String::new() } else { format!(" in `{prefix}`") },
+                    known: known.join(", "),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn base() -> Table {
+        r#"
+            seed = 1
+            rate = 0.5
+            [style]
+            kind = "constant"
+            value = 0.3
+            [free]
+        "#
+        .parse()
+        .unwrap()
+    }
+
+    #[test]
+    fn known_keys_merge_integers_become_floats_and_free_tables_take_anything() {
+        let mut t = base();
+        let over: Table = "rate = 1\n[style]\nvalue = 0.4\n[free]\nanything = true\n".parse().unwrap();
+        merge_strict(&mut t, &over, "", "layer").unwrap();
+        assert_eq!(t["rate"].as_float(), Some(1.0));
+        assert_eq!(t["style"]["value"].as_float(), Some(0.4));
+        assert_eq!(t["free"]["anything"].as_bool(), Some(true));
+    }
+
+    #[test]
+    fn another_variant_replaces_the_table_whole() {
+        let mut t = base();
+        let over: Table = "[style]\nkind = \"ramp\"\nstart = 0.1\nend = 0.3\n".parse().unwrap();
+        merge_strict(&mut t, &over, "", "layer").unwrap();
+        assert_eq!(t["style"].as_table().unwrap(), over["style"].as_table().unwrap());
+        // The same variant merges key by key, and its unknown keys are still errors.
+        let mut t = base();
+        let over: Table = "[style]\nkind = \"constant\"\nstart = 0.1\n".parse().unwrap();
+        let err = merge_strict(&mut t, &over, "", "my.toml").unwrap_err().to_string();
+        assert!(
+            err.contains("my.toml") && err.contains("style.start") && err.contains("kind, value"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn wrong_types_and_unknown_keys_are_named() {
+        let mut t = base();
+        let over: Table = "seed = \"one\"".parse().unwrap();
+        let err = merge_strict(&mut t, &over, "", "--set").unwrap_err().to_string();
+        assert!(
+            err.contains("`seed`") && err.contains("expected integer") && err.contains("string"),
+            "{err}"
+        );
+        let over: Table = "sed = 2".parse().unwrap();
+        let err = merge_strict(&mut t, &over, "", "--set").unwrap_err().to_string();
+        assert!(err.contains("`sed`") && err.contains("rate, seed"), "{err}");
+    }
+}

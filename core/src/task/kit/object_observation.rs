@@ -1,0 +1,69 @@
+//! The object-pose observation term of the chair, bed and box tasks: one observed object's
+//! position (3) and tan-norm rotation (6) in the pelvis frame, from its estimate (masked in
+//! training, perception on the robot; see [`crate::task::object_observation`]).
+
+use crate::task::{ObjectEstimate, ObsSchema, Observation, Snapshot, object_observation};
+
+/// Position and rotation of the `index`-th observed object, named `<name>_pos` and
+/// `<name>_rot6d`.
+#[derive(Debug, Clone)]
+pub struct ObjectPoseObservation {
+    name: String,
+    index: usize,
+}
+
+impl ObjectPoseObservation {
+    /// The term for the `index`-th object of [`crate::task::TaskEnv::observed_objects`],
+    /// its slices named after `name`.
+    pub fn new(name: &str, index: usize) -> Self {
+        Self { name: name.into(), index }
+    }
+}
+
+/// What the term writes when the env reports no estimate for the object: the release's mask
+/// values (position 0, rotation 6D [1, 0, 0, 0, 0, 1]).
+const ABSENT: [f32; 9] = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0];
+
+impl Observation for ObjectPoseObservation {
+    fn schema(&self) -> ObsSchema {
+        ObsSchema::new([(format!("{}_pos", self.name), 3), (format!("{}_rot6d", self.name), 6)])
+    }
+
+    fn write(&self, _s: &Snapshot, objects: &[ObjectEstimate], out: &mut Vec<f32>) {
+        match objects.get(self.index) {
+            Some(est) => out.extend_from_slice(&object_observation(est)),
+            None => out.extend_from_slice(&ABSENT),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::task::test_support::resting_snapshot;
+    use crate::task::{EstimateState, Pose, estimate_in_base};
+    use physhsi_math::{Quat, Vec3};
+
+    #[test]
+    fn it_writes_the_indexed_estimate_in_the_pelvis_frame_and_the_mask_values_without_one() {
+        let term = ObjectPoseObservation::new("bed", 1);
+        let names: Vec<_> = term.schema().slices.iter().map(|s| (s.name.clone(), s.len)).collect();
+        assert_eq!(names, [("bed_pos".to_string(), 3), ("bed_rot6d".to_string(), 6)]);
+        let s = resting_snapshot();
+        let est = |x: f32| {
+            estimate_in_base(
+                &s,
+                &Pose::new(Vec3::new(x, 0.0, 0.8), Quat::identity()),
+                EstimateState::Fine,
+                0.0,
+            )
+        };
+        let mut out = Vec::new();
+        term.write(&s, &[est(1.0), est(2.0)], &mut out);
+        assert_eq!(out.len(), 9);
+        assert!((out[0] - 2.0).abs() < 1e-6 && out[1].abs() < 1e-6, "{out:?}");
+        out.clear();
+        term.write(&s, &[est(1.0)], &mut out);
+        assert_eq!(out, ABSENT);
+    }
+}

@@ -1,0 +1,109 @@
+//! Where a task puts its object at a reset: anywhere around the robot facing it (the paper's
+//! scene randomization), or where a reference clip puts it relative to its pelvis (the paper's
+//! in-distribution scenes).
+
+use super::random::{Range, uniform};
+use physhsi_math::{Quat, Vec3, heading, heading_quat};
+use physhsi_motion::library::MotionLib;
+use rand::Rng;
+
+/// Anywhere in the task space around the pelvis, roughly facing the robot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AroundRobot {
+    /// Offset from the pelvis along x and along y, each U(lo, hi).
+    pub offset: Range,
+    /// Minimum horizontal pelvis–object distance; closer draws are redrawn.
+    pub min_distance: f32,
+    /// The object's +x faces the robot within ± this angle (rad).
+    pub yaw_spread: f32,
+}
+
+impl AroundRobot {
+    /// Draws the object's horizontal offset from `pelvis_xy` and its heading.
+    pub fn draw(&self, rng: &mut impl Rng) -> (f32, f32, f32) {
+        let (dx, dy) = loop {
+            let (dx, dy) = (uniform(rng, self.offset), uniform(rng, self.offset));
+            if dx.hypot(dy) >= self.min_distance {
+                break (dx, dy);
+            }
+        };
+        let toward_robot = (-dy).atan2(-dx);
+        (dx, dy, toward_robot + uniform(rng, [-self.yaw_spread, self.yaw_spread]))
+    }
+}
+
+/// An object pose relative to a clip's pelvis: position in the pelvis heading frame, heading
+/// relative to the pelvis heading, and the object's height.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClipRelative {
+    /// Object position minus pelvis position, in the pelvis heading frame (z included).
+    pub offset: Vec3,
+    /// Object heading minus pelvis heading.
+    pub yaw: f32,
+    /// The object's world height in the clip.
+    pub height: f32,
+}
+
+/// How far back in the clip [`clip_relative`] steps while the object is too close.
+pub const PHASE_STEP_S: f32 = 0.05;
+
+impl ClipRelative {
+    /// Where clip `clip` has its object relative to its pelvis at `time` s, stepped back in
+    /// [`PHASE_STEP_S`] steps to the latest instant at which the object is at least
+    /// `min_distance` away horizontally (or the clip's start); `None` for a clip without one.
+    pub fn of_clip(lib: &MotionLib, clip: usize, time: f32, min_distance: f32) -> Option<Self> {
+        let mut time = time.clamp(0.0, lib.duration(clip));
+        loop {
+            let at = lib.state(clip, time, true);
+            let object = at.object?;
+            let offset = heading_quat(&at.root_rot).inverse_transform_vector(&(object.pos - at.root_pos));
+            if offset.xy().norm() >= min_distance || time <= 0.0 {
+                let yaw = heading(&object.rot) - heading(&at.root_rot);
+                return Some(Self { offset, yaw, height: object.pos.z });
+            }
+            time = (time - PHASE_STEP_S).max(0.0);
+        }
+    }
+
+    /// The same relation applied to a robot at `pos` with orientation `rot`: the object's world
+    /// position (at its clip height) and heading.
+    pub fn place(&self, pos: Vec3, rot: &Quat) -> (Vec3, f32) {
+        let xy = pos + heading_quat(rot).transform_vector(&self.offset);
+        (Vec3::new(xy.x, xy.y, self.height), heading(rot) + self.yaw)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use physhsi_math::wrap_angle;
+    use proptest::prelude::*;
+    use rand::SeedableRng;
+
+    proptest! {
+        /// Draws respect the offset range and the minimum distance, and the object faces the
+        /// robot within the spread.
+        #[test]
+        fn draws_respect_the_ranges_and_face_the_robot(seed in 0u64..1000, spread in 0.0f32..1.5) {
+            let cfg = AroundRobot { offset: [-5.0, 5.0], min_distance: 0.5, yaw_spread: spread };
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let (dx, dy, yaw) = cfg.draw(&mut rng);
+            prop_assert!((-5.0..=5.0).contains(&dx) && (-5.0..=5.0).contains(&dy));
+            prop_assert!(dx.hypot(dy) >= 0.5);
+            prop_assert!(wrap_angle(yaw - (-dy).atan2(-dx)).abs() <= spread + 1e-5);
+        }
+
+        /// Placing a clip relation on a robot keeps the object's distance and relative heading.
+        #[test]
+        fn placing_a_relation_keeps_distance_and_relative_heading(
+            x in -3.0f32..3.0, y in -3.0f32..3.0, robot_yaw in -3.0f32..3.0, rel_yaw in -3.0f32..3.0,
+        ) {
+            let rel = ClipRelative { offset: Vec3::new(0.8, -0.3, 0.4), yaw: rel_yaw, height: 0.45 };
+            let rot = Quat::from_axis_angle(&nalgebra::Vector3::z_axis(), robot_yaw);
+            let (pos, yaw) = rel.place(Vec3::new(x, y, 0.8), &rot);
+            prop_assert!(((pos - Vec3::new(x, y, 0.0)).xy().norm() - 0.8f32.hypot(0.3)).abs() < 1e-4);
+            prop_assert!((pos.z - 0.45).abs() < 1e-6);
+            prop_assert!(wrap_angle(yaw - robot_yaw - rel_yaw).abs() < 1e-5);
+        }
+    }
+}
