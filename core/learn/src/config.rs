@@ -381,24 +381,25 @@ impl LearnConfig {
         }
     }
 
-    /// Parses a TOML config laid over its profile's defaults; `source_name` names the file in
-    /// errors.
+    /// Parses a config this framework wrote (a checkpoint's), completed with its profile's
+    /// defaults for keys it lacks ([`physhsi_profile::layering::fill_missing`]); every key is
+    /// then checked by deserialization. `source_name` names the file in errors.
     pub fn from_toml_str(text: &str, source_name: &str) -> Result<Self, LearnError> {
         let parse_err =
             |message: String| LearnError::ConfigParse { source_name: source_name.to_string(), message };
-        let user: toml::Table = toml::from_str(text).map_err(|e| parse_err(e.to_string()))?;
-        let profile = match user.get("profile") {
+        let mut stored: toml::Table = toml::from_str(text).map_err(|e| parse_err(e.to_string()))?;
+        let profile = match stored.get("profile") {
             None => Profile::Paper,
             Some(v) => v
                 .clone()
                 .try_into::<Profile>()
                 .map_err(|_| parse_err(format!("`profile` = {v}: expected \"paper\" or \"official\"")))?,
         };
-        let mut merged =
+        let defaults =
             toml::Table::try_from(Self::for_profile(profile)).map_err(|e| parse_err(e.to_string()))?;
-        physhsi_profile::layering::merge_strict(&mut merged, &user, "", source_name)?;
+        physhsi_profile::layering::fill_missing(&mut stored, &defaults);
         let cfg: Self =
-            toml::Value::Table(merged).try_into().map_err(|e: toml::de::Error| parse_err(e.to_string()))?;
+            toml::Value::Table(stored).try_into().map_err(|e: toml::de::Error| parse_err(e.to_string()))?;
         cfg.validate()?;
         Ok(cfg)
     }

@@ -26,9 +26,6 @@ pub enum LearnError {
         /// What was expected.
         expected: String,
     },
-    /// A configuration layer does not fit the defaults (unknown key, wrong type).
-    #[error(transparent)]
-    Layer(#[from] physhsi_profile::layering::LayerError),
     /// A TOML configuration could not be parsed.
     #[error("config {source_name}: {message}")]
     ConfigParse {

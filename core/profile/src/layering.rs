@@ -126,6 +126,46 @@ pub fn merge_strict(
     Ok(())
 }
 
+/// Completes a config written by this framework (a checkpoint's stored config) with the keys of
+/// `defaults` it lacks, for configs saved before a key existed: the same rule seen from the
+/// other side. Keys the stored config has are kept whatever `defaults` says (an optional key
+/// that the defaults leave out is no error here; the owner's deserializer checks every key), and
+/// a table naming another variant than the default's takes nothing from it.
+pub fn fill_missing(stored: &mut Table, defaults: &Table) {
+    for (key, default) in defaults {
+        match (stored.get_mut(key), default) {
+            (None, _) => {
+                stored.insert(key.clone(), default.clone());
+            }
+            (Some(Value::Table(sub)), Value::Table(default_sub))
+                if !names_another_variant(default_sub, sub) =>
+            {
+                fill_missing(sub, default_sub)
+            }
+            _ => {}
+        }
+    }
+}
+
+/// Rewrites every float of `table` that is exactly an `f32` (the framework's configs are f32)
+/// as the shortest decimal that reads back as the same `f32`, so a printed config says
+/// `0.85`, not `0.8500000238418579`. Other floats are left as they are.
+pub fn shorten_f32_floats(table: &mut Table) {
+    fn shorten(v: &mut Value) {
+        match v {
+            Value::Float(x) if (*x as f32) as f64 == *x && x.is_finite() => {
+                if let Ok(short) = (*x as f32).to_string().parse::<f64>() {
+                    *x = short;
+                }
+            }
+            Value::Table(t) => t.iter_mut().for_each(|(_, v)| shorten(v)),
+            Value::Array(a) => a.iter_mut().for_each(shorten),
+            _ => {}
+        }
+    }
+    table.iter_mut().for_each(|(_, v)| shorten(v));
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -167,6 +207,33 @@ mod tests {
             err.contains("my.toml") && err.contains("style.start") && err.contains("kind, value"),
             "{err}"
         );
+    }
+
+    #[test]
+    fn a_stored_config_keeps_its_keys_and_gains_the_missing_defaults() {
+        let mut stored: Table =
+            "seed = 9\nextra = 1\n[style]\nkind = \"ramp\"\nstart = 0.1\n".parse().unwrap();
+        fill_missing(&mut stored, &base());
+        assert_eq!(stored["seed"].as_integer(), Some(9));
+        assert_eq!(stored["extra"].as_integer(), Some(1), "an optional key the defaults omit stays");
+        assert_eq!(stored["rate"].as_float(), Some(0.5), "a key saved before it existed is filled in");
+        assert!(stored["style"].get("value").is_none(), "another variant takes nothing from the default");
+        let mut old: Table = "[style]\nkind = \"constant\"\n".parse().unwrap();
+        fill_missing(&mut old, &base());
+        assert_eq!(old["style"]["value"].as_float(), Some(0.3));
+    }
+
+    #[test]
+    fn printed_f32_values_are_short_and_read_back_the_same() {
+        let mut t = Table::new();
+        t.insert("a".into(), Value::Float(0.85f32 as f64));
+        t.insert("b".into(), Value::Array(vec![Value::Float(0.7f32 as f64), Value::Integer(3)]));
+        t.insert("c".into(), Value::Float(0.1));
+        shorten_f32_floats(&mut t);
+        assert_eq!(t["a"].as_float(), Some(0.85));
+        assert_eq!(t["b"][0].as_float(), Some(0.7));
+        assert_eq!(t["c"].as_float(), Some(0.1), "not an f32 value: unchanged");
+        assert_eq!(t["a"].as_float().map(|x| x as f32), Some(0.85f32));
     }
 
     #[test]

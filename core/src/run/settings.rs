@@ -118,9 +118,10 @@ impl RunSettings {
         })
     }
 
-    /// The effective configuration as TOML text.
+    /// The effective configuration as TOML text, f32 values in their shortest form.
     pub fn to_toml(&self) -> String {
-        toml::to_string_pretty(&self.effective)
-            .unwrap_or_else(|e| format!("# cannot print the configuration: {e}\n"))
+        let mut table = self.effective.clone();
+        physhsi_profile::layering::shorten_f32_floats(&mut table);
+        toml::to_string_pretty(&table).unwrap_or_else(|e| format!("# cannot print the configuration: {e}\n"))
     }
 }
