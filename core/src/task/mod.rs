@@ -99,7 +99,10 @@ pub struct BuildContext<'a> {
     pub reset: &'a reset::ResetConfig,
 }
 
-/// Everything the generic loops need from a task for one run.
+/// Everything the generic loops need from a task for one run. Task crates build it with
+/// [`TaskBuild::new`] and the methods that add the optional parts, so that a part added to
+/// core later (with its default) does not break them; core reads the fields.
+#[non_exhaustive]
 pub struct TaskBuild {
     /// Episode time limit (s); a time-out is bootstrapped by the learner.
     pub episode_length_s: f32,
@@ -118,6 +121,66 @@ pub struct TaskBuild {
     pub info_names: Vec<String>,
     /// Creates the per-environment part of the task for env `index`.
     pub make_env: Box<dyn Fn(usize) -> anyhow::Result<Box<dyn TaskEnv>> + Send + Sync>,
+}
+
+impl TaskBuild {
+    /// A task whose episodes last `episode_length_s` s and whose per-env part `make_env` makes
+    /// (for env `index`); no task reward, no task observation, no discriminator, no info values
+    /// until the methods below add them.
+    pub fn new(
+        episode_length_s: f32,
+        make_env: impl Fn(usize) -> anyhow::Result<Box<dyn TaskEnv>> + Send + Sync + 'static,
+    ) -> Self {
+        Self {
+            episode_length_s,
+            rewards: Vec::new(),
+            task_observation: Box::new(NoTaskObservation),
+            task_obs_in_history: false,
+            amp_layout: None,
+            motion: None,
+            info_names: Vec::new(),
+            make_env: Box::new(make_env),
+        }
+    }
+
+    /// Adds a task reward term with its weight.
+    pub fn reward(mut self, reward: WeightedReward) -> Self {
+        self.rewards.push(reward);
+        self
+    }
+
+    /// The actor's task observation, stacked in every history slot (`in_history`, the paper) or
+    /// appended once for the current step (the release).
+    pub fn observation(mut self, observation: impl Observation + 'static, in_history: bool) -> Self {
+        self.task_observation = Box::new(observation);
+        self.task_obs_in_history = in_history;
+        self
+    }
+
+    /// Trains with a style reward: the discriminator sees `layout` features of the policy and of
+    /// the reference motions `motion`.
+    pub fn style(mut self, layout: AmpLayout, motion: Arc<MotionLib>) -> Self {
+        self.amp_layout = Some(layout);
+        self.motion = Some(motion);
+        self
+    }
+
+    /// Names of the per-step info values [`TaskEnv::info`] writes.
+    pub fn info(mut self, names: impl IntoIterator<Item = impl Into<String>>) -> Self {
+        self.info_names = names.into_iter().map(Into::into).collect();
+        self
+    }
+}
+
+/// The task observation of a task that has none.
+struct NoTaskObservation;
+
+impl Observation for NoTaskObservation {
+    fn schema(&self) -> ObsSchema {
+        ObsSchema::default()
+    }
+
+    fn write(&self, _s: &Snapshot, _objects: &[ObjectEstimate], _out: &mut Vec<f32>) {}
 }
 
 /// Why an episode ended early.

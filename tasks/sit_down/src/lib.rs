@@ -87,23 +87,16 @@ impl Task for SitDown {
             Profile::Paper => AmpLayout::PAPER_SIT_DOWN,
             Profile::Official => AmpLayout::SIT_DOWN,
         };
-        let rewards = vec![
-            WeightedReward::new(loco_reward(&cfg.rewards), cfg.rewards.loco_weight),
-            WeightedReward::new(SitReward::new(cfg.rewards.clone()), cfg.rewards.sit_weight),
-        ];
         let reset_cfg = ctx.reset.clone();
         let env_cfg = cfg.clone();
-        Ok(TaskBuild {
-            episode_length_s: cfg.episode_length_s,
-            rewards,
-            task_observation: Box::new(ObjectPoseObservation::new(CHAIR, 0)),
-            task_obs_in_history: ctx.profile == Profile::Paper,
-            amp_layout: Some(amp_layout),
-            motion: Some(lib),
-            info_names: INFO_NAMES.iter().map(|s| s.to_string()).collect(),
-            make_env: Box::new(move |_| {
-                Ok(Box::new(SitDownEnv::new(env_cfg.clone(), reset_cfg.clone(), Some(motion.clone()))) as _)
-            }),
-        })
+        let make_env = move |_| {
+            Ok(Box::new(SitDownEnv::new(env_cfg.clone(), reset_cfg.clone(), Some(motion.clone()))) as _)
+        };
+        Ok(TaskBuild::new(cfg.episode_length_s, make_env)
+            .reward(WeightedReward::new(loco_reward(&cfg.rewards), cfg.rewards.loco_weight))
+            .reward(WeightedReward::new(SitReward::new(cfg.rewards.clone()), cfg.rewards.sit_weight))
+            .observation(ObjectPoseObservation::new(CHAIR, 0), ctx.profile == Profile::Paper)
+            .style(amp_layout, lib)
+            .info(INFO_NAMES))
     }
 }

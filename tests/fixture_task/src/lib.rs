@@ -7,8 +7,7 @@ use physhsi_core::env::default_state;
 use physhsi_core::motion::features::ObjectPose;
 use physhsi_core::sim::World;
 use physhsi_core::task::{
-    BuildContext, Mask, ObjectEstimate, ObsSchema, Observation, Reward, RewardGroup, Snapshot, Task,
-    TaskBuild, TaskEnv, Termination, WeightedReward,
+    BuildContext, Mask, Reward, RewardGroup, Snapshot, Task, TaskBuild, TaskEnv, Termination, WeightedReward,
 };
 use physhsi_math::{Quat, Vec3};
 use rand_chacha::ChaCha8Rng;
@@ -47,18 +46,7 @@ impl Reward for PelvisHeight {
     }
 }
 
-/// The fixture observes nothing beyond proprioception.
-#[derive(Debug, Clone, Copy)]
-struct NoTaskObservation;
-
-impl Observation for NoTaskObservation {
-    fn schema(&self) -> ObsSchema {
-        ObsSchema::default()
-    }
-
-    fn write(&self, _s: &Snapshot, _objects: &[ObjectEstimate], _out: &mut Vec<f32>) {}
-}
-
+/// One environment of the fixture: default-pose resets on flat ground, no scene object.
 struct StandEnv {
     reset: physhsi_core::env::ResetConfig,
 }
@@ -105,15 +93,8 @@ impl Task for FixtureStand {
         let episode =
             ctx.config.get("episode_length_s").and_then(toml::Value::as_float).unwrap_or(2.0) as f32;
         let reset = ctx.reset.clone();
-        Ok(TaskBuild {
-            episode_length_s: episode,
-            rewards: vec![WeightedReward::new(PelvisHeight { target }, 1.0)],
-            task_observation: Box::new(NoTaskObservation),
-            task_obs_in_history: false,
-            amp_layout: None,
-            motion: None,
-            info_names: vec!["pelvis_z".into()],
-            make_env: Box::new(move |_| Ok(Box::new(StandEnv { reset: reset.clone() }) as _)),
-        })
+        Ok(TaskBuild::new(episode, move |_| Ok(Box::new(StandEnv { reset: reset.clone() }) as _))
+            .reward(WeightedReward::new(PelvisHeight { target }, 1.0))
+            .info(["pelvis_z"]))
     }
 }
