@@ -28,8 +28,10 @@
 //! default pose); letting hands collide with the legs raises the share to 110/136 = 80.9 %
 //! (median drift 1.5 cm), so part of the failures is the upper body losing the support of the
 //! hands on the thighs. Doing that properly needs hand and thigh shapes that stay clear of each
-//! other when standing (convex hulls). This test is the acceptance check and is un-ignored when
-//! it passes.
+//! other when standing (convex hulls). MuJoCo, holding the same poses the same way with the
+//! meshes' convex hulls (`tools/mujoco/stable_sitting.py`), keeps 95/136 = 69.9 % seated with
+//! self-collision and 61.8 % without: the 90 % bar is not reached in a second simulator either
+//! (docs/simulation.md). This test is the acceptance check and is un-ignored when it passes.
 
 use physhsi_math::{Vec3, quat_from_xyzw};
 use physhsi_motion::rsi::StablePose;
