@@ -22,76 +22,25 @@ import os
 import subprocess
 import sys
 import tempfile
-import xml.etree.ElementTree as ET
 
 import mujoco
 import numpy as np
 
-# Spec §1.2 PD gains by joint-name group (the last matching key wins, as in physhsi-sim).
-GAIN_TABLE = [
-    ("hip_yaw", 150.0, 2.0),
-    ("hip_roll", 150.0, 2.0),
-    ("hip_pitch", 150.0, 2.0),
-    ("knee", 300.0, 4.0),
-    ("ankle", 40.0, 1.0),
-    ("waist_yaw", 300.0, 4.0),
-    ("waist_roll", 300.0, 4.0),
-    ("waist_pitch", 300.0, 4.0),
-    ("shoulder", 200.0, 3.0),
-    ("elbow", 100.0, 1.0),
-    ("wrist", 20.0, 0.5),
-]
-DT = 0.005
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from g1 import DT, G1  # noqa: E402
+
 HOLD_S = 2.0
 SEATED_DRIFT_M = 0.05
 MAX_LIFT_M = 0.1
 CHAIR_HALF = (0.2, 0.4, 0.005)
-ARMATURE = 0.01
 
 
-def gains(name):
-    found = [(kp, kd) for key, kp, kd in GAIN_TABLE if key in name]
-    if not found:
-        sys.exit(f"joint {name!r} matches no gain group")
-    return found[-1]
-
-
-def efforts(urdf_path):
-    """Joint name -> URDF effort limit."""
-    out = {}
-    for joint in ET.parse(urdf_path).getroot().iter("joint"):
-        limit = joint.find("limit")
-        if joint.get("type") == "revolute" and limit is not None:
-            out[joint.get("name")] = float(limit.get("effort"))
-    return out
-
-
-def build_model(assets, chair_pos, chair_quat_wxyz, self_collision=True):
-    urdf = os.path.join(assets, "assets/g1/urdf/g1_29dof.urdf")
-    spec = mujoco.MjSpec.from_file(urdf)
-    spec.meshdir = os.path.join(assets, "assets/g1/meshes")
-    spec.option.timestep = DT
-    spec.worldbody.first_body().add_freejoint()
-    if not self_collision:
-        # Robot geoms collide with the scene (contype 2 / conaffinity 1 there) but not each other.
-        for geom in spec.geoms:
-            geom.contype, geom.conaffinity = 1, 2
-    spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1])
-    chair = spec.worldbody.add_body(pos=chair_pos, quat=chair_quat_wxyz)
-    chair.add_geom(name="chair", type=mujoco.mjtGeom.mjGEOM_BOX, size=list(CHAIR_HALF))
-    for name in ("floor", "chair"):
-        spec.geom(name).contype, spec.geom(name).conaffinity = 2, 1
-    model = spec.compile()
-    model.dof_armature[6:] = ARMATURE
-    return model, urdf
-
-
-def penetration(model, data):
+def penetration(g1, data):
     """Deepest penetration of the robot into the top of the floor or the chair (m, >= 0): only
     contacts with a mostly vertical normal count; contacts of the robot with itself and with the
     platform's underside or edges are left out (lifting cannot resolve them)."""
-    mujoco.mj_forward(model, data)
-    scene = {model.geom("floor").id, model.geom("chair").id}
+    mujoco.mj_forward(g1.model, data)
+    scene = g1.scene_geoms
     deepest = 0.0
     for c in data.contact[: data.ncon]:
         if (c.geom1 in scene) != (c.geom2 in scene) and abs(c.frame[2]) > 0.7:
@@ -102,12 +51,9 @@ def penetration(model, data):
 def hold(assets, pose, self_collision):
     root, chair = pose["root_states"], pose["chair_states"]
     xyzw = chair[3:7]
-    model, urdf = build_model(assets, chair[:3], [xyzw[3], xyzw[0], xyzw[1], xyzw[2]], self_collision)
-    limits = efforts(urdf)
-    names = [model.joint(i).name for i in range(1, model.njnt)]
-    kp = np.array([gains(n)[0] for n in names])
-    kd = np.array([gains(n)[1] for n in names])
-    effort = np.array([limits[n] for n in names])
+    box = ("chair", CHAIR_HALF, chair[:3], [xyzw[3], xyzw[0], xyzw[1], xyzw[2]])
+    g1 = G1(assets, self_collision, boxes=[box])
+    model = g1.model
     data = mujoco.MjData(model)
     r = root
     data.qpos[:3] = r[:3]
@@ -115,7 +61,7 @@ def hold(assets, pose, self_collision):
     data.qpos[7:] = pose["dof_pos"]
     lift = 0.0
     for _ in range(20):
-        depth = penetration(model, data)
+        depth = penetration(g1, data)
         if depth < 1e-4 or lift >= MAX_LIFT_M:
             break
         step = min(depth + 1e-3, MAX_LIFT_M - lift)
@@ -126,8 +72,7 @@ def hold(assets, pose, self_collision):
     target = np.array(pose["dof_pos"], dtype=np.float64)
     drift = 0.0
     for _ in range(int(round(HOLD_S / DT))):
-        q, qd = data.qpos[7:], data.qvel[6:]
-        data.qfrc_applied[6:] = np.clip(kp * (target - q) - kd * qd, -effort, effort)
+        g1.pd(data, target)
         mujoco.mj_step(model, data)
         if not np.all(np.isfinite(data.qpos)):
             return lift, float("inf")

@@ -11,6 +11,10 @@
 //! load. Every run therefore also reports the CPU time its pool threads actually got (their
 //! `/proc/thread-self/schedstat` run times, Linux only) and the rate per CPU-second, which is the
 //! per-core throughput independent of how busy the machine was.
+//!
+//! With `--mujoco <python>` the standing scene is also run in MuJoCo in the same invocation
+//! (`tools/mujoco/bench_standing.py`: the G1 from the same URDF with the same gains, PD law,
+//! physics step and resets, one thread), and the report gives the per-core ratio side by side.
 
 use crate::batch::SimBatch;
 use crate::config::SimConfig;
@@ -95,9 +99,65 @@ pub struct BenchArgs {
     /// Turn the robot's self-collision off.
     #[arg(long)]
     pub no_self_collision: bool,
+    /// Also run the standing scene in MuJoCo with this Python interpreter (it needs the
+    /// `mujoco` and `numpy` packages), for the side-by-side ratio.
+    #[arg(long, value_name = "PYTHON")]
+    pub mujoco: Option<std::path::PathBuf>,
     /// Print one JSON document on stdout instead of a table.
     #[arg(long)]
     pub json: bool,
+}
+
+/// The MuJoCo reference of one env count (standing scene, one thread).
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct MujocoRun {
+    /// MuJoCo version.
+    pub mujoco: String,
+    /// Number of envs (stepped one after the other).
+    pub envs: usize,
+    /// Physics steps per wall-clock second.
+    pub physics_steps_per_s: f64,
+    /// Physics steps per CPU second of the Python process.
+    pub physics_steps_per_cpu_s: Option<f64>,
+    /// Our standing scene's physics steps per CPU second with 1 thread at the same env count,
+    /// over MuJoCo's (per core; `None` without that run).
+    pub ratio_per_core: Option<f64>,
+}
+
+/// The MuJoCo reference script, found from this crate's folder (a source checkout).
+const MUJOCO_SCRIPT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tools/mujoco/bench_standing.py");
+
+/// Runs the MuJoCo standing reference for `envs` envs with `python`.
+fn mujoco_reference(
+    python: &std::path::Path,
+    assets: &physhsi_assets::Assets,
+    envs: usize,
+    steps: usize,
+    cfg: &SimConfig,
+    self_collision: bool,
+) -> Result<MujocoRun> {
+    let bad = |why: String| SimError::input("bench --mujoco", why);
+    let mut cmd = std::process::Command::new(python);
+    cmd.arg(MUJOCO_SCRIPT)
+        .arg("--assets")
+        .arg(assets.root())
+        .args(["--envs", &envs.to_string(), "--steps", &steps.to_string()])
+        .args(["--decimation", &cfg.decimation.to_string()]);
+    if !self_collision {
+        cmd.arg("--no-self-collision");
+    }
+    let out = cmd.output().map_err(|e| bad(format!("cannot run {}: {e}", python.display())))?;
+    if !out.status.success() {
+        return Err(bad(format!(
+            "{} {MUJOCO_SCRIPT} failed ({}): {}",
+            python.display(),
+            out.status,
+            String::from_utf8_lossy(&out.stderr).trim()
+        )));
+    }
+    serde_json::from_slice(&out.stdout).map_err(|e| {
+        bad(format!("unreadable output of {MUJOCO_SCRIPT}: {e}: {}", String::from_utf8_lossy(&out.stdout)))
+    })
 }
 
 /// One measured configuration.
@@ -132,6 +192,8 @@ pub struct BenchReport {
     pub self_collision: bool,
     /// Every run.
     pub runs: Vec<BenchRun>,
+    /// The MuJoCo standing reference per env count (with `--mujoco`).
+    pub mujoco: Vec<MujocoRun>,
 }
 
 impl BenchReport {
@@ -160,6 +222,14 @@ impl BenchReport {
                 r.scene, r.envs, r.threads, r.physics_steps_per_s, r.control_steps_per_s, per_cpu
             );
         }
+        for m in &self.mujoco {
+            let ratio = m.ratio_per_core.map_or("n/a".to_string(), |r| format!("{r:.2}×"));
+            let per_cpu = m.physics_steps_per_cpu_s.map_or("n/a".to_string(), |v| format!("{v:.0}"));
+            s += &format!(
+                "MuJoCo {} standing, {} envs, 1 thread: {:.0} physics/s, {per_cpu} physics/cpu-s; ours per core: {ratio}\n",
+                m.mujoco, m.envs, m.physics_steps_per_s
+            );
+        }
         s
     }
 }
@@ -182,10 +252,23 @@ pub fn run(args: &BenchArgs) -> Result<BenchReport> {
             }
         }
     }
+    let mut mujoco = Vec::new();
+    if let Some(python) = &args.mujoco {
+        for &envs in &args.envs {
+            let mut m = mujoco_reference(python, &assets, envs, args.steps, &cfg, !args.no_self_collision)?;
+            let ours = runs
+                .iter()
+                .find(|r| r.scene == Scene::Standing.name() && r.envs == envs && r.threads == 1)
+                .and_then(|r| r.physics_steps_per_cpu_s);
+            m.ratio_per_core = ours.zip(m.physics_steps_per_cpu_s).map(|(a, b)| a / b);
+            mujoco.push(m);
+        }
+    }
     Ok(BenchReport {
         solver_iterations: cfg.solver_iterations,
         self_collision: !args.no_self_collision,
         runs,
+        mujoco,
     })
 }
 
@@ -248,4 +331,28 @@ fn pool_cpu_seconds(pool: &rayon::ThreadPool) -> Option<f64> {
     });
     let total: Option<u64> = per_thread.into_iter().sum();
     total.map(|ns| ns as f64 * 1e-9)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A MuJoCo reference that cannot run is an error naming the flag and the interpreter, after
+    /// our own runs (which it does not replace).
+    #[test]
+    fn a_missing_mujoco_interpreter_is_named() {
+        let Some(_assets) = physhsi_assets::for_test("a_missing_mujoco_interpreter_is_named") else { return };
+        let args = BenchArgs {
+            envs: vec![1],
+            threads: vec![1],
+            steps: 1,
+            scenes: vec![Scene::Standing],
+            solver_iterations: None,
+            no_self_collision: false,
+            mujoco: Some("/nonexistent/python3".into()),
+            json: true,
+        };
+        let err = run(&args).unwrap_err().to_string();
+        assert!(err.contains("--mujoco") && err.contains("/nonexistent/python3"), "{err}");
+    }
 }
