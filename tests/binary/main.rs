@@ -120,3 +120,23 @@ fn a_closed_stdout_ends_the_command_quietly() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success() && !err.contains("panicked"), "{:?}: {err}", out.status);
 }
+
+/// `physhsi data joints` prints the joint table tools outside Rust build their PD law from: the
+/// 29 joints in order with the spec's gains, the URDF's limits and both default poses.
+#[test]
+fn the_joint_table_is_printed_in_joint_order_with_the_spec_gains() {
+    let Some(assets) = physhsi_assets::for_test("the_joint_table_is_printed_in_joint_order") else { return };
+    let out = physhsi().env("PHYSHSI_ASSETS", assets.root()).args(["data", "joints"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let joints: Vec<serde_json::Value> = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(joints.len(), 29);
+    assert_eq!(joints[0]["name"], "left_hip_pitch_joint");
+    let knee = &joints[3];
+    assert_eq!(
+        (knee["name"].as_str(), knee["kp"].as_f64(), knee["kd"].as_f64()),
+        (Some("left_knee_joint"), Some(300.0), Some(4.0))
+    );
+    assert!((knee["standing_default"].as_f64().unwrap() - 0.3).abs() < 1e-6);
+    assert!((knee["seated_default"].as_f64().unwrap() - 1.2).abs() < 1e-6);
+    assert!(joints.iter().all(|j| j["effort"].as_f64().is_some_and(|e| e > 0.0)));
+}

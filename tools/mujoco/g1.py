@@ -1,70 +1,34 @@
 """The G1 in MuJoCo as physhsi builds it: the shared URDF (its STL meshes become MuJoCo's convex
-hulls) on a free joint, a floor plane, the spec's PD gains and default pose, torques clipped to
-the URDF efforts, armature 0.01, 5 ms physics steps. Shared by the MuJoCo cross-checks and
-benchmarks in this folder (facts from the spec; no code from elsewhere)."""
+hulls) on a free joint, a floor plane, physhsi's own joint table (`physhsi data joints`: PD gains,
+effort limits, default pose, in joint order), explicit PD torques clipped to the efforts,
+armature 0.01, 5 ms physics steps. Shared by the MuJoCo cross-checks and benchmarks in this
+folder."""
 
+import json
 import os
+import subprocess
 import sys
-import xml.etree.ElementTree as ET
 
 import mujoco
 import numpy as np
 
-# Spec §1.2 PD gains by joint-name group (the last matching key wins, as in physhsi-sim).
-GAIN_TABLE = [
-    ("hip_yaw", 150.0, 2.0),
-    ("hip_roll", 150.0, 2.0),
-    ("hip_pitch", 150.0, 2.0),
-    ("knee", 300.0, 4.0),
-    ("ankle", 40.0, 1.0),
-    ("waist_yaw", 300.0, 4.0),
-    ("waist_roll", 300.0, 4.0),
-    ("waist_pitch", 300.0, 4.0),
-    ("shoulder", 200.0, 3.0),
-    ("elbow", 100.0, 1.0),
-    ("wrist", 20.0, 0.5),
-]
 DT = 0.005
 ARMATURE = 0.01
 DEFAULT_ROOT_HEIGHT = 0.8
 
 
-def gains(name):
-    """(kp, kd) of joint `name`."""
-    found = [(kp, kd) for key, kp, kd in GAIN_TABLE if key in name]
-    if not found:
-        sys.exit(f"joint {name!r} matches no gain group")
-    return found[-1]
-
-
-def standing_default(name):
-    """The spec's standing default angle of joint `name` (rad)."""
-    side = 1.0 if name.startswith("left") else -1.0
-    base = name.removeprefix("left_").removeprefix("right_")
-    return {
-        "hip_pitch_joint": -0.1,
-        "knee_joint": 0.3,
-        "ankle_pitch_joint": -0.2,
-        "shoulder_roll_joint": 0.1 * side,
-        "elbow_joint": 1.2,
-    }.get(base, 0.0)
-
-
-def efforts(urdf_path):
-    """Joint name -> URDF effort limit (N·m)."""
-    out = {}
-    for joint in ET.parse(urdf_path).getroot().iter("joint"):
-        limit = joint.find("limit")
-        if joint.get("type") == "revolute" and limit is not None:
-            out[joint.get("name")] = float(limit.get("effort"))
-    return out
+def joint_table(physhsi):
+    """The joint table printed by `physhsi data joints` (a list of dicts in joint order)."""
+    out = subprocess.run([physhsi, "data", "joints"], check=True, capture_output=True, text=True)
+    return json.loads(out.stdout)
 
 
 class G1:
     """A compiled model with the PD law of its 29 joints."""
 
-    def __init__(self, assets, self_collision=True, boxes=()):
-        """`boxes`: static boxes `(name, half_extents, centre, quat_wxyz)` added to the world."""
+    def __init__(self, assets, joints, self_collision=True, boxes=()):
+        """`joints`: [`joint_table`]; `boxes`: static boxes `(name, half_extents, centre,
+        quat_wxyz)` added to the world."""
         urdf = os.path.join(assets, "assets/g1/urdf/g1_29dof.urdf")
         spec = mujoco.MjSpec.from_file(urdf)
         spec.meshdir = os.path.join(assets, "assets/g1/meshes")
@@ -84,11 +48,12 @@ class G1:
         self.model.dof_armature[6:] = ARMATURE
         self.scene_geoms = {self.model.geom(g.name).id for g in scene}
         names = [self.model.joint(i).name for i in range(1, self.model.njnt)]
-        limits = efforts(urdf)
-        self.kp = np.array([gains(n)[0] for n in names])
-        self.kd = np.array([gains(n)[1] for n in names])
-        self.effort = np.array([limits[n] for n in names])
-        self.q_default = np.array([standing_default(n) for n in names])
+        if names != [j["name"] for j in joints]:
+            sys.exit(f"the URDF's joint order in MuJoCo {names} is not physhsi's {[j['name'] for j in joints]}")
+        self.kp = np.array([j["kp"] for j in joints])
+        self.kd = np.array([j["kd"] for j in joints])
+        self.effort = np.array([j["effort"] for j in joints])
+        self.q_default = np.array([j["standing_default"] for j in joints])
 
     def pd(self, data, target):
         """Writes the clipped PD torques toward `target` into `data`."""

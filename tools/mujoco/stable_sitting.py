@@ -6,8 +6,8 @@ from the shared URDF (its STL meshes as MuJoCo's convex hulls, every non-adjacen
 colliding, as the release does): each pose is placed on the release's stand-up chair (a
 0.4 x 0.8 x 0.01 m static platform centred on the stored chair state), lifted straight up out of
 any initial penetration (at most 0.1 m), its velocities zeroed, and held for 2 s with the
-explicit PD law of the spec (kp/kd per joint group, torques clipped to the URDF effort, 5 ms
-physics steps, armature 0.01). Seated = the pelvis moves less than 5 cm from where it was
+explicit PD law with physhsi's own gains and effort limits (`physhsi data joints`; 5 ms physics
+steps, armature 0.01). Seated = the pelvis moves less than 5 cm from where it was
 placed. Answers whether ~90 % of these poses are physically holdable with a pure PD hold.
 
 Needs `pip install mujoco numpy` and the release build of `physhsi` (it exports the `.pt`
@@ -27,7 +27,7 @@ import mujoco
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from g1 import DT, G1  # noqa: E402
+from g1 import DT, G1, joint_table  # noqa: E402
 
 HOLD_S = 2.0
 SEATED_DRIFT_M = 0.05
@@ -48,11 +48,11 @@ def penetration(g1, data):
     return deepest
 
 
-def hold(assets, pose, self_collision):
+def hold(assets, joints, pose, self_collision):
     root, chair = pose["root_states"], pose["chair_states"]
     xyzw = chair[3:7]
     box = ("chair", CHAIR_HALF, chair[:3], [xyzw[3], xyzw[0], xyzw[1], xyzw[2]])
-    g1 = G1(assets, self_collision, boxes=[box])
+    g1 = G1(assets, joints, self_collision, boxes=[box])
     model = g1.model
     data = mujoco.MjData(model)
     r = root
@@ -91,6 +91,7 @@ def main():
     files = sorted(f for f in os.listdir(folder) if f.endswith(".pt"))
     if not files:
         sys.exit(f"no .pt poses in {folder}")
+    joints = joint_table(args.physhsi)
     results = []
     with tempfile.TemporaryDirectory() as tmp:
         for name in files:
@@ -101,7 +102,7 @@ def main():
                 capture_output=True,
             )
             pose = dict(np.load(npz))
-            lift, drift = hold(args.assets, pose, not args.no_self_collision)
+            lift, drift = hold(args.assets, joints, pose, not args.no_self_collision)
             results.append({"pose": name, "lift_m": lift, "drift_m": drift, "seated": drift < SEATED_DRIFT_M})
     seated = sum(r["seated"] for r in results)
     drifts = sorted(r["drift_m"] for r in results)

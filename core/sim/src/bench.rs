@@ -13,8 +13,9 @@
 //! per-core throughput independent of how busy the machine was.
 //!
 //! With `--mujoco <python>` the standing scene is also run in MuJoCo in the same invocation
-//! (`tools/mujoco/bench_standing.py`: the G1 from the same URDF with the same gains, PD law,
-//! physics step and resets, one thread), and the report gives the per-core ratio side by side.
+//! (`tools/mujoco/bench_standing.py`: the G1 from the same URDF with this binary's joint table —
+//! gains, efforts, default pose — the same PD law, physics step and resets, one thread), and the
+//! report gives the per-core ratio side by side.
 
 use crate::batch::SimBatch;
 use crate::config::SimConfig;
@@ -138,9 +139,12 @@ fn mujoco_reference(
 ) -> Result<MujocoRun> {
     let bad = |why: String| SimError::input("bench --mujoco", why);
     let mut cmd = std::process::Command::new(python);
+    let physhsi = std::env::current_exe().map_err(|e| bad(format!("cannot locate this binary: {e}")))?;
     cmd.arg(MUJOCO_SCRIPT)
         .arg("--assets")
         .arg(assets.root())
+        .arg("--physhsi")
+        .arg(physhsi)
         .args(["--envs", &envs.to_string(), "--steps", &steps.to_string()])
         .args(["--decimation", &cfg.decimation.to_string()]);
     if !self_collision {

@@ -2,6 +2,7 @@
 //! kinematic replay to MCAP and the physics consistency check.
 
 mod check;
+mod joints;
 mod replay;
 mod step_fidelity;
 
@@ -21,6 +22,9 @@ pub enum DataCli {
     /// Compare a coarser physics step with the release's 5 ms explicit PD law on open-loop
     /// clip tracking, against the divergence a 1 mrad perturbation causes.
     StepFidelity(step_fidelity::StepFidelityArgs),
+    /// Print the G1's joint table as JSON: names in joint order, PD gains, effort and position
+    /// limits, standing and seated default angles.
+    Joints(joints::JointsArgs),
 }
 
 impl DataCli {
@@ -31,6 +35,7 @@ impl DataCli {
             DataCli::Replay(a) => replay::run(&a),
             DataCli::Check(a) => check::run(&a),
             DataCli::StepFidelity(a) => step_fidelity::run(&a),
+            DataCli::Joints(a) => joints::run(&a),
         }
     }
 }
