@@ -1,6 +1,7 @@
 //! Where sit_down's default-pose starts put the chair in `in_distribution` mode: at the clip's
 //! first frame by default (the paper's in-distribution scene), and later in the clip under the
-//! reverse curriculum `task.scene.clip_phase`, never closer than `task.scene.min_distance`.
+//! reverse curriculum `task.scene.clip_phase`, never closer than `task.scene.min_distance`; and a
+//! reference-start probability outside [0, 1] is refused by name.
 
 use physhsi_core::Profile;
 use physhsi_core::config::parse_set;
@@ -53,4 +54,25 @@ fn the_reverse_curriculum_places_the_chair_later_in_the_clip_but_never_too_close
     let close =
         chair_distances(&assets, &["task.scene.clip_phase=[1.0, 1.0]", "task.scene.min_distance=0.3"], 40);
     assert!(close.iter().all(|d| (0.3..0.4).contains(d)), "{close:?}");
+}
+
+/// A reference-start probability outside [0, 1] is an error naming the key and the value.
+#[test]
+fn a_reference_probability_outside_zero_to_one_is_named() {
+    let Some(assets) = physhsi_assets::for_test("a_reference_probability_outside_zero_to_one_is_named")
+    else {
+        return;
+    };
+    let sets = [parse_set("task.rsi.reference_probability=1.5").unwrap()];
+    let s = RunSettings::build(&SitDown, Profile::Paper, None, &sets).unwrap();
+    let model = G1Model::load(&assets, &ModelOptions::default()).unwrap();
+    let ctx = BuildContext {
+        profile: s.profile,
+        config: &s.task,
+        assets: &assets,
+        model: &model,
+        reset: &s.env.reset,
+    };
+    let err = SitDown.build(&ctx).err().expect("1.5 is no probability").to_string();
+    assert!(err.contains("task.rsi.reference_probability") && err.contains("1.5"), "{err}");
 }
