@@ -103,7 +103,48 @@ fn termination() -> UprightLimits {
     UprightLimits::release(0.28)
 }
 
+/// Checks that `[lo, hi]` at `task.<key>` is an ordered finite range within `[min, max]`.
+fn check_range(key: &str, [lo, hi]: Range, min: f32, max: f32) -> anyhow::Result<()> {
+    if !(lo.is_finite() && hi.is_finite() && min <= lo && lo <= hi && hi <= max) {
+        anyhow::bail!("task.{key} = [{lo}, {hi}]: expected [lo, hi] with {min} ≤ lo ≤ hi ≤ {max}");
+    }
+    Ok(())
+}
+
 impl SitDownConfig {
+    /// Checks every range and length, naming the key and the value that is wrong.
+    pub fn validate(&self) -> anyhow::Result<()> {
+        let s = &self.scene;
+        check_range("scene.offset", s.offset, -100.0, 100.0)?;
+        check_range("scene.height", s.height, 0.0, 2.0)?;
+        check_range("scene.size", s.size, 1e-3, 10.0)?;
+        check_range("scene.clip_phase", s.clip_phase, 0.0, 1.0)?;
+        check_range("mask.tag_distance", self.mask.tag_distance, 0.0, 100.0)?;
+        for (key, v) in [
+            ("episode_length_s", self.episode_length_s),
+            ("scene.thickness", s.thickness),
+            ("success.distance", self.success.distance),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                anyhow::bail!("task.{key} = {v}: expected a positive number");
+            }
+        }
+        if !(s.min_distance.is_finite() && s.min_distance >= 0.0) {
+            anyhow::bail!("task.scene.min_distance = {}: expected a non-negative number", s.min_distance);
+        }
+        // A chair is redrawn until it is min_distance away (full scenes and loco reference
+        // starts): the offset square must reach that far, or the draw would never end.
+        let reach = s.offset[0].abs().max(s.offset[1].abs()) * std::f32::consts::SQRT_2;
+        if reach <= s.min_distance {
+            anyhow::bail!(
+                "task.scene.min_distance = {} is beyond every chair task.scene.offset = {:?} can place",
+                s.min_distance,
+                s.offset
+            );
+        }
+        Ok(())
+    }
+
     /// Defaults of `profile`.
     pub fn for_profile(profile: Profile) -> Self {
         let paper = Self {
@@ -140,5 +181,32 @@ impl SitDownConfig {
                 ..paper
             },
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn both_profiles_pass_and_bad_ranges_are_named() {
+        for p in [Profile::Paper, Profile::Official] {
+            SitDownConfig::for_profile(p).validate().unwrap();
+        }
+        let bad = |edit: fn(&mut SitDownConfig)| {
+            let mut c = SitDownConfig::for_profile(Profile::Paper);
+            edit(&mut c);
+            c.validate().unwrap_err().to_string()
+        };
+        let e = bad(|c| c.scene.clip_phase = [0.8, 0.2]);
+        assert!(e.contains("task.scene.clip_phase") && e.contains("[0.8, 0.2]"), "{e}");
+        let e = bad(|c| c.scene.clip_phase = [0.0, 1.5]);
+        assert!(e.contains("task.scene.clip_phase"), "{e}");
+        let e = bad(|c| c.scene.height = [0.5, 0.2]);
+        assert!(e.contains("task.scene.height"), "{e}");
+        let e = bad(|c| c.episode_length_s = 0.0);
+        assert!(e.contains("task.episode_length_s"), "{e}");
+        let e = bad(|c| c.scene.min_distance = 8.0);
+        assert!(e.contains("task.scene.min_distance") && e.contains("8"), "{e}");
     }
 }

@@ -69,6 +69,7 @@ impl Task for SitDown {
         let cfg: SitDownConfig = toml::Value::Table(ctx.config.clone())
             .try_into()
             .map_err(|e| anyhow::anyhow!("config section `task` of sit_down is invalid: {e}"))?;
+        cfg.validate()?;
         let skill_path = ctx.assets.skill_config(&cfg.skill_config);
         let skills = SkillConfig::read(&skill_path)?;
         let options = match ctx.profile {
