@@ -324,7 +324,12 @@ pub fn evaluate(
         reference_start_episodes,
     };
     if !trajectories.is_empty() {
-        let title = format!("{task_name}: {} episodes, scenes {}", trajectories.len(), plan.scenes);
+        let title = format!(
+            "{task_name}: {} episodes, scenes {}, starts {}",
+            trajectories.len(),
+            plan.scenes,
+            plan.starts
+        );
         super::trajectories::plot(&plan.out_dir.join("trajectories.png"), &title, &trajectories)?;
     }
     physhsi_files::write_atomic(
