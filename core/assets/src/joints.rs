@@ -1,8 +1,6 @@
 //! The G1's 29 joint names in the project's one joint order (`config/joint_id.txt`, the URDF
-//! depth-first order, the Unitree SDK motor order) and the one reader of `joint_id.txt`, which
+//! depth-first order, the Unitree SDK motor order) and the one parser of `joint_id.txt`, which
 //! the simulator, the motion data and the task API all use.
-
-use std::path::Path;
 
 /// Number of actuated joints of the 29-DoF G1.
 pub const NUM_JOINTS: usize = 29;
@@ -45,37 +43,6 @@ pub fn g1_joint_names() -> Vec<String> {
     G1_JOINT_NAMES.iter().map(|s| (*s).to_owned()).collect()
 }
 
-/// Why a joint order file could not be used.
-#[derive(Debug, thiserror::Error)]
-pub enum JointOrderError {
-    /// The file could not be read.
-    #[error("{path}: cannot read: {source}")]
-    Io {
-        /// The file.
-        path: String,
-        /// The I/O error.
-        source: std::io::Error,
-    },
-    /// A line is not `<index> <name>` with consecutive indices.
-    #[error("{path}:{line}: {reason}")]
-    Syntax {
-        /// The file.
-        path: String,
-        /// 1-based line number.
-        line: usize,
-        /// What was expected.
-        reason: String,
-    },
-}
-
-/// Reads a `joint_id.txt` file: lines `<index> <name>`, indices 0, 1, 2, … in order.
-pub fn read_joint_id_file(path: &Path) -> Result<Vec<String>, JointOrderError> {
-    let p = path.display().to_string();
-    let text =
-        std::fs::read_to_string(path).map_err(|source| JointOrderError::Io { path: p.clone(), source })?;
-    parse_joint_ids(&text).map_err(|(line, reason)| JointOrderError::Syntax { path: p, line, reason })
-}
-
 /// Parses the text of a `joint_id.txt` file; the error is (1-based line, reason).
 pub fn parse_joint_ids(text: &str) -> Result<Vec<String>, (usize, String)> {
     let mut names = Vec::new();
@@ -104,7 +71,8 @@ mod tests {
     #[test]
     fn joint_id_file_matches_the_built_in_order() {
         let assets = crate::assets_or_skip!();
-        let names = read_joint_id_file(&assets.joint_id_file()).expect("joint_id.txt parses");
+        let text = std::fs::read_to_string(assets.joint_id_file()).expect("joint_id.txt is readable");
+        let names = parse_joint_ids(&text).expect("joint_id.txt parses");
         assert_eq!(names, g1_joint_names());
     }
 

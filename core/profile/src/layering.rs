@@ -93,25 +93,19 @@ pub fn merge_strict(
     let open = base.is_empty();
     for (key, new) in overlay {
         let full = join_key(prefix, key);
-        match base.get_mut(key) {
-            Some(Value::Table(sub)) => match new {
-                Value::Table(new_sub) if names_another_variant(sub, new_sub) => *sub = new_sub.clone(),
-                Value::Table(new_sub) => merge_strict(sub, new_sub, &full, source_name)?,
-                other => {
-                    return Err(LayerError::WrongType {
-                        source_name: source_name.to_string(),
-                        key: full,
-                        value: other.to_string(),
-                        found: type_name(other),
-                        expected: "table",
-                    });
-                }
-            },
-            Some(old) => *old = coerce(old, new, &full, source_name)?,
-            None if open => {
+        match (base.get_mut(key), new) {
+            (Some(Value::Table(sub)), Value::Table(new_sub)) if names_another_variant(sub, new_sub) => {
+                *sub = new_sub.clone()
+            }
+            (Some(Value::Table(sub)), Value::Table(new_sub)) => {
+                merge_strict(sub, new_sub, &full, source_name)?
+            }
+            // Anything else replaces a value of its own type (a table by a scalar is a type error).
+            (Some(old), _) => *old = coerce(old, new, &full, source_name)?,
+            (None, _) if open => {
                 base.insert(key.clone(), new.clone());
             }
-            None => {
+            (None, _) => {
                 let mut known: Vec<&str> = base.keys().map(String::as_str).collect();
                 known.sort_unstable();
                 return Err(LayerError::UnknownKey {
@@ -245,6 +239,9 @@ mod tests {
             err.contains("`seed`") && err.contains("expected integer") && err.contains("string"),
             "{err}"
         );
+        let over: Table = "style = 3".parse().unwrap();
+        let err = merge_strict(&mut t, &over, "", "--set").unwrap_err().to_string();
+        assert!(err.contains("`style`") && err.contains("expected table"), "{err}");
         let over: Table = "sed = 2".parse().unwrap();
         let err = merge_strict(&mut t, &over, "", "--set").unwrap_err().to_string();
         assert!(err.contains("`sed`") && err.contains("rate, seed"), "{err}");

@@ -191,10 +191,11 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
                 },
             };
             tracing::info!(policy = %checkpoint.display(), "evaluating");
-            let eval_dir = match args.starts {
-                Starts::Default => out_dir.join(format!("eval_{}", args.scenes.as_str())),
-                Starts::Reference => out_dir.join(format!("eval_{}_reference_starts", args.scenes.as_str())),
+            let starts = match args.starts {
+                Starts::Default => "",
+                Starts::Reference => "_reference_starts",
             };
+            let eval_dir = out_dir.join(format!("eval_{}{starts}", args.scenes.as_str()));
             let record = RecordPlan {
                 path: args.record.clone().unwrap_or_else(|| eval_dir.join("episodes.mcap")),
                 envs: args.record_envs.unwrap_or(4),

@@ -33,11 +33,20 @@ pub fn estimate_in_base(s: &Snapshot, world: &Pose, state: EstimateState, age: f
 /// observation of the chair and bed tasks. A masked estimate gives the release's mask values
 /// (position 0, rotation 6D [1, 0, 0, 0, 0, 1]).
 pub fn object_observation(est: &ObjectEstimate) -> [f32; 9] {
-    let (pos, rot) = match est.state {
-        EstimateState::Masked => (Vec3::zeros(), Quat::identity()),
-        _ => (est.pose.translation.vector, est.pose.rotation),
-    };
-    let r6 = physhsi_math::tan_norm_6d(&rot);
+    match est.state {
+        EstimateState::Masked => masked_object_observation(),
+        _ => pose_observation(&est.pose.translation.vector, &est.pose.rotation),
+    }
+}
+
+/// The 9-D object observation of an object the policy cannot see (masked, or not reported):
+/// position 0 and the identity rotation.
+pub fn masked_object_observation() -> [f32; 9] {
+    pose_observation(&Vec3::zeros(), &Quat::identity())
+}
+
+fn pose_observation(pos: &Vec3, rot: &Quat) -> [f32; 9] {
+    let r6 = physhsi_math::tan_norm_6d(rot);
     [pos.x, pos.y, pos.z, r6[0], r6[1], r6[2], r6[3], r6[4], r6[5]]
 }
 

@@ -16,7 +16,9 @@ mod snapshot;
 #[cfg(any(test, feature = "test-support"))]
 pub mod test_support;
 
-pub use mask::{EstimateState, Mask, ObjectEstimate, estimate_in_base, object_observation};
+pub use mask::{
+    EstimateState, Mask, ObjectEstimate, estimate_in_base, masked_object_observation, object_observation,
+};
 pub use observation::{ObsSchema, ObsSlice, Observation};
 pub use registry::{TaskRegistration, UnknownTask, duplicate_names, find_task, registered_tasks};
 pub use reward::{Reward, RewardGroup, WeightedReward};

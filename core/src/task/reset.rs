@@ -6,6 +6,7 @@
 //! Tasks choose which one to use (hybrid RSI) and where. Noisy joints are clipped to the soft
 //! limits (90 % of the range), as the release does.
 
+use crate::task::kit::random::symmetric;
 use crate::task::{JointVec, NUM_JOINTS};
 use physhsi_math::{Quat, Vec3};
 use physhsi_motion::library::MotionState;
@@ -40,10 +41,7 @@ impl Default for ResetConfig {
 }
 
 fn uniform_vec(rng: &mut impl Rng, half: f32) -> Vec3 {
-    if half <= 0.0 {
-        return Vec3::zeros();
-    }
-    Vec3::new(rng.random_range(-half..=half), rng.random_range(-half..=half), rng.random_range(-half..=half))
+    Vec3::new(symmetric(rng, half), symmetric(rng, half), symmetric(rng, half))
 }
 
 /// `base` plus U(±`half`) per joint, clipped to the soft range (`soft` of each joint's range
@@ -53,7 +51,7 @@ pub fn noisy_joints(base: &[f32], world: &World, half: f32, soft: f32, rng: &mut
     let (lo, hi) = (model.lower_limits(), model.upper_limits());
     let mut q = [0.0; NUM_JOINTS];
     for j in 0..NUM_JOINTS {
-        let noise = if half > 0.0 { rng.random_range(-half..=half) } else { 0.0 };
+        let noise = symmetric(rng, half);
         let (mid, r) = (0.5 * (lo[j] + hi[j]), 0.5 * soft * (hi[j] - lo[j]));
         q[j] = (base[j] + noise).clamp(mid - r, mid + r);
     }

@@ -7,6 +7,7 @@ use physhsi_core::task::SceneSet;
 use physhsi_core::task::kit::object_mask::ObjectMaskConfig;
 use physhsi_core::task::kit::placement::AroundRobot;
 pub use physhsi_core::task::kit::random::Range;
+use physhsi_core::task::kit::random::check_range;
 use physhsi_core::task::kit::termination::UprightLimits;
 use serde::{Deserialize, Serialize};
 
@@ -103,23 +104,15 @@ fn termination() -> UprightLimits {
     UprightLimits::release(0.28)
 }
 
-/// Checks that `[lo, hi]` at `task.<key>` is an ordered finite range within `[min, max]`.
-fn check_range(key: &str, [lo, hi]: Range, min: f32, max: f32) -> anyhow::Result<()> {
-    if !(lo.is_finite() && hi.is_finite() && min <= lo && lo <= hi && hi <= max) {
-        anyhow::bail!("task.{key} = [{lo}, {hi}]: expected [lo, hi] with {min} ≤ lo ≤ hi ≤ {max}");
-    }
-    Ok(())
-}
-
 impl SitDownConfig {
     /// Checks every range and length, naming the key and the value that is wrong.
     pub fn validate(&self) -> anyhow::Result<()> {
         let s = &self.scene;
-        check_range("scene.offset", s.offset, -100.0, 100.0)?;
-        check_range("scene.height", s.height, 0.0, 2.0)?;
-        check_range("scene.size", s.size, 1e-3, 10.0)?;
-        check_range("scene.clip_phase", s.clip_phase, 0.0, 1.0)?;
-        check_range("mask.tag_distance", self.mask.tag_distance, 0.0, 100.0)?;
+        check_range("task.scene.offset", s.offset, -100.0, 100.0)?;
+        check_range("task.scene.height", s.height, 0.0, 2.0)?;
+        check_range("task.scene.size", s.size, 1e-3, 10.0)?;
+        check_range("task.scene.clip_phase", s.clip_phase, 0.0, 1.0)?;
+        self.mask.validate("task.mask")?;
         for (key, v) in [
             ("episode_length_s", self.episode_length_s),
             ("scene.thickness", s.thickness),

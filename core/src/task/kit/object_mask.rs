@@ -7,7 +7,7 @@
 //! Both get per-step position noise and a rotation by the per-episode offset and per-step noise
 //! rotations (spec §2.5, paper table "Object Localization").
 
-use super::random::{Range, random_rotation, symmetric, uniform};
+use super::random::{Range, check_range, random_rotation, symmetric, uniform};
 use crate::task::{EstimateState, Mask, ObjectEstimate, Pose, Snapshot, estimate_in_base};
 use physhsi_math::{Quat, Vec3};
 use rand::RngCore;
@@ -59,6 +59,26 @@ impl ObjectMaskConfig {
             positive_octant_axes: true,
             ..Self::paper()
         }
+    }
+}
+
+impl ObjectMaskConfig {
+    /// Checks the ranges and noise amplitudes; `section` is the config path of this table
+    /// (e.g. `task.mask`), named in errors.
+    pub fn validate(&self, section: &str) -> anyhow::Result<()> {
+        check_range(&format!("{section}.tag_distance"), self.tag_distance, 0.0, 100.0)?;
+        for (key, v) in [
+            ("coarse_offset_xy", self.coarse_offset_xy),
+            ("coarse_offset_z", self.coarse_offset_z),
+            ("position_noise", self.position_noise),
+            ("rotation_offset_deg", self.rotation_offset_deg),
+            ("rotation_noise_deg", self.rotation_noise_deg),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                anyhow::bail!("{section}.{key} = {v}: expected a non-negative amplitude");
+            }
+        }
+        Ok(())
     }
 }
 
@@ -148,6 +168,15 @@ mod tests {
         assert_eq!(e.state, EstimateState::Fine);
         assert!((e.pose.rotation.angle() - 1.0).abs() < 1e-5);
         assert!((e.pose.translation.vector - Vec3::new(0.3, 0.0, -0.35)).norm() < 1e-5);
+    }
+
+    #[test]
+    fn both_profiles_validate_and_a_negative_amplitude_is_named() {
+        ObjectMaskConfig::paper().validate("task.mask").unwrap();
+        ObjectMaskConfig::official().validate("task.mask").unwrap();
+        let bad = ObjectMaskConfig { position_noise: -0.1, ..ObjectMaskConfig::paper() };
+        let e = bad.validate("task.mask").unwrap_err().to_string();
+        assert!(e.contains("task.mask.position_noise = -0.1"), "{e}");
     }
 
     #[test]

@@ -2,7 +2,9 @@
 //! position (3) and tan-norm rotation (6) in the pelvis frame, from its estimate (masked in
 //! training, perception on the robot; see [`crate::task::object_observation`]).
 
-use crate::task::{ObjectEstimate, ObsSchema, Observation, Snapshot, object_observation};
+use crate::task::{
+    ObjectEstimate, ObsSchema, Observation, Snapshot, masked_object_observation, object_observation,
+};
 
 /// Position and rotation of the `index`-th observed object, named `<name>_pos` and
 /// `<name>_rot6d`.
@@ -20,10 +22,6 @@ impl ObjectPoseObservation {
     }
 }
 
-/// What the term writes when the env reports no estimate for the object: the release's mask
-/// values (position 0, rotation 6D [1, 0, 0, 0, 0, 1]).
-const ABSENT: [f32; 9] = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0];
-
 impl Observation for ObjectPoseObservation {
     fn schema(&self) -> ObsSchema {
         ObsSchema::new([(format!("{}_pos", self.name), 3), (format!("{}_rot6d", self.name), 6)])
@@ -32,7 +30,8 @@ impl Observation for ObjectPoseObservation {
     fn write(&self, _s: &Snapshot, objects: &[ObjectEstimate], out: &mut Vec<f32>) {
         match objects.get(self.index) {
             Some(est) => out.extend_from_slice(&object_observation(est)),
-            None => out.extend_from_slice(&ABSENT),
+            // The env reports no estimate for the object: what a masked one reads as.
+            None => out.extend_from_slice(&masked_object_observation()),
         }
     }
 }
@@ -64,6 +63,6 @@ mod tests {
         assert!((out[0] - 2.0).abs() < 1e-6 && out[1].abs() < 1e-6, "{out:?}");
         out.clear();
         term.write(&s, &[est(1.0)], &mut out);
-        assert_eq!(out, ABSENT);
+        assert_eq!(out, [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0], "the release's mask values");
     }
 }

@@ -1,7 +1,7 @@
 //! Random draws shared by scene randomization and perception models.
 
 use physhsi_math::{Quat, Vec3};
-use rand::{Rng, RngCore};
+use rand::Rng;
 
 /// A uniform range `[lo, hi]`, as config files write it.
 pub type Range = [f32; 2];
@@ -12,13 +12,13 @@ pub fn uniform(rng: &mut (impl Rng + ?Sized), [lo, hi]: Range) -> f32 {
 }
 
 /// A draw from U(−half, half); 0 (and no draw) when `half` is not positive.
-pub fn symmetric(rng: &mut dyn RngCore, half: f32) -> f32 {
+pub fn symmetric(rng: &mut (impl Rng + ?Sized), half: f32) -> f32 {
     if half > 0.0 { rng.random_range(-half..=half) } else { 0.0 }
 }
 
 /// A rotation by an angle U(±`max_deg`) about a random axis: components U(−1, 1), or U(0, 1)
 /// with `positive_octant` (the release's draw, spec §2.5). Identity for a degenerate axis.
-pub fn random_rotation(rng: &mut dyn RngCore, max_deg: f32, positive_octant: bool) -> Quat {
+pub fn random_rotation(rng: &mut (impl Rng + ?Sized), max_deg: f32, positive_octant: bool) -> Quat {
     let angle = symmetric(rng, max_deg.to_radians());
     let mut axis = Vec3::new(rng.random::<f32>(), rng.random::<f32>(), rng.random::<f32>());
     if !positive_octant {
@@ -28,6 +28,14 @@ pub fn random_rotation(rng: &mut dyn RngCore, max_deg: f32, positive_octant: boo
         Some(axis) => Quat::from_axis_angle(&axis, angle),
         None => Quat::identity(),
     }
+}
+
+/// Checks that `[lo, hi]` at config key `key` is an ordered finite range within `[min, max]`.
+pub fn check_range(key: &str, [lo, hi]: Range, min: f32, max: f32) -> anyhow::Result<()> {
+    if !(lo.is_finite() && hi.is_finite() && min <= lo && lo <= hi && hi <= max) {
+        anyhow::bail!("{key} = [{lo}, {hi}]: expected [lo, hi] with {min} ≤ lo ≤ hi ≤ {max}");
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -48,6 +56,15 @@ mod tests {
         assert_eq!(uniform(&mut a, [0.3, 0.3]), 0.3);
         assert_eq!(symmetric(&mut a, 0.0), 0.0);
         assert_eq!(a, b, "an empty range consumes no randomness");
+    }
+
+    #[test]
+    fn ranges_out_of_order_or_bounds_are_named() {
+        check_range("task.x", [0.2, 0.5], 0.0, 1.0).unwrap();
+        let e = check_range("task.x", [0.5, 0.2], 0.0, 1.0).unwrap_err().to_string();
+        assert!(e.contains("task.x = [0.5, 0.2]"), "{e}");
+        assert!(check_range("task.x", [0.0, 1.5], 0.0, 1.0).is_err());
+        assert!(check_range("task.x", [f32::NAN, 0.5], 0.0, 1.0).is_err());
     }
 
     #[test]
