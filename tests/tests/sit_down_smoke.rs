@@ -43,6 +43,7 @@ fn sit_down_trains_reloads_and_evaluates() {
         out_dir: dir.path().to_path_buf(),
         iterations: Some(20),
         resume: None,
+        warm_start: None,
         time_limit: None,
         record: None,
     };

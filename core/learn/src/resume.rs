@@ -94,6 +94,57 @@ impl<E: VecEnv> Runner<E> {
     }
 }
 
+impl<E: VecEnv> Runner<E> {
+    /// A fresh run of `cfg` (iteration 0, its seed, fresh optimizer moments and learning rate)
+    /// whose actor, critic, discriminator and observation normalizers start from the PPO
+    /// checkpoint at `path`: a later stage that changes what [`Runner::resume`] must keep
+    /// (reward terms, the env's declaration of them). The checkpoint's observation, action and
+    /// discriminator layouts and its network shapes (`learn.networks`, `learn.amp.hidden`) must
+    /// equal the run's; the error names what differs.
+    pub fn warm_start(
+        path: &Path,
+        cfg: LearnConfig,
+        env: E,
+        expert: Option<Box<dyn ExpertSource>>,
+        out_dir: Option<PathBuf>,
+    ) -> Result<Self, LearnError> {
+        let ck = Checkpoint::load(path)?;
+        let bad = |m: String| LearnError::Checkpoint { path: path.to_path_buf(), message: m };
+        let spec = env.spec();
+        let layouts = [
+            ("actor observation", ck.spec.actor_obs == spec.actor_obs),
+            ("critic observation", ck.spec.critic_obs == spec.critic_obs),
+            ("action width", ck.spec.action_dim == spec.action_dim),
+            ("discriminator observation", ck.spec.amp_obs == spec.amp_obs),
+        ];
+        let differ: Vec<&str> = layouts.iter().filter(|(_, same)| !same).map(|(what, _)| *what).collect();
+        if !differ.is_empty() {
+            return Err(bad(format!(
+                "cannot warm-start: the run's {} differ from the checkpoint's",
+                differ.join(", ")
+            )));
+        }
+        if ck.cfg.networks != cfg.networks {
+            return Err(bad(format!(
+                "cannot warm-start: learn.networks differ (checkpoint {:?}, run {:?})",
+                ck.cfg.networks, cfg.networks
+            )));
+        }
+        if ck.cfg.amp.hidden != cfg.amp.hidden {
+            return Err(bad(format!(
+                "cannot warm-start: learn.amp.hidden differs (checkpoint {:?}, run {:?})",
+                ck.cfg.amp.hidden, cfg.amp.hidden
+            )));
+        }
+        let mut runner = Runner::new(cfg, env, expert, out_dir)?;
+        runner.learner.ac = ck.learner.ac;
+        runner.learner.disc = ck.learner.disc;
+        runner.state.actor_norm = ck.state.actor_norm;
+        runner.state.critic_norm = ck.state.critic_norm;
+        Ok(runner)
+    }
+}
+
 /// Keys of the learn config (dotted, with their sub-keys) that a resumed run may change: how
 /// rewards are composed and how fast the learners step. Every other key shapes what the
 /// checkpoint holds (networks, buffers, batch layout, seed) and must equal the checkpoint's.

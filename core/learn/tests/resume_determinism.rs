@@ -120,3 +120,41 @@ fn training_is_bit_identical_for_one_and_two_threads() {
     assert!(one.0 == two.0, "PPO learner differs between 1 and 2 threads");
     assert!(one.1 == two.1, "AMP learner differs between 1 and 2 threads");
 }
+
+/// A warm start takes the checkpoint's networks and normalizers into a fresh run (iteration 0,
+/// fresh optimizer moments, the new config's seed), and refuses other layouts or shapes by name.
+#[test]
+fn a_warm_start_takes_networks_and_normalizers_into_a_fresh_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut trained =
+        Runner::new(resume_config(), Circle::new(8), Some(Box::new(CircleExpert)), None).unwrap();
+    trained.train(3).unwrap();
+    let path = dir.path().join("c.ckpt");
+    trained.save_checkpoint(&path).unwrap();
+
+    let mut next = resume_config();
+    next.seed = 5;
+    let warm =
+        Runner::warm_start(&path, next.clone(), Circle::new(8), Some(Box::new(CircleExpert)), None).unwrap();
+    assert!(warm.learner.ac == trained.learner.ac, "actor-critic not taken over");
+    assert!(warm.learner.disc == trained.learner.disc, "discriminator not taken over");
+    assert!(warm.state.actor_norm == trained.state.actor_norm && warm.state.actor_norm.is_some());
+    assert!(warm.state.critic_norm == trained.state.critic_norm);
+    assert_eq!((warm.state.iteration, warm.state.env_steps), (0, 0));
+    let fresh = Runner::new(next.clone(), Circle::new(8), Some(Box::new(CircleExpert)), None).unwrap();
+    assert!(warm.learner.opt == fresh.learner.opt, "optimizer moments must start fresh");
+    assert!(warm.learner.ac != fresh.learner.ac);
+
+    let err = Runner::warm_start(&path, next.clone(), PointReach::new(8, false), None, None)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(err.contains("cannot warm-start") && err.contains("actor observation"), "{err}");
+    let mut wider = next;
+    wider.networks.actor_hidden.push(8);
+    let err = Runner::warm_start(&path, wider, Circle::new(8), Some(Box::new(CircleExpert)), None)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(err.contains("learn.networks differ"), "{err}");
+}

@@ -81,6 +81,11 @@ pub struct RunArgs {
     /// Resume training from the newest checkpoint in the output folder.
     #[arg(long)]
     pub resume: bool,
+    /// Training: a fresh run whose actor, critic, discriminator and normalizers start from this
+    /// PPO checkpoint (same observations and network shapes; reward terms may differ, which
+    /// `--resume` refuses).
+    #[arg(long, value_name = "CHECKPOINT", conflicts_with = "resume")]
+    pub warm_start: Option<PathBuf>,
     /// Training: stop after the first iteration that ends past this many minutes of wall clock,
     /// with a checkpoint (each `--resume` starts a fresh budget).
     #[arg(long, value_name = "MINUTES", value_parser = parse_minutes)]
@@ -173,6 +178,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
                 out_dir,
                 iterations: args.iterations,
                 resume,
+                warm_start: args.warm_start.clone(),
                 time_limit: args.time_limit,
                 record,
             };

@@ -103,6 +103,7 @@ pub fn capture(world: &World, memory: &StepMemory, step: u32) -> Snapshot {
             right_hand: world.contact_force(Body::RightHand),
         },
         objects,
+        reference: None,
     }
 }
 

@@ -26,6 +26,10 @@ pub struct EnvConfig {
     pub proprio: ProprioConfig,
     /// Initial-state randomization.
     pub reset: ResetConfig,
+    /// Ends an episode that follows a reference clip (when a reward term reads it,
+    /// `[rewards.tracking]`) once the pelvis is farther than this (m) from the clip's, reason
+    /// `tracking_lost` (DeepMimic's early termination); 0 (the default, the paper) never does.
+    pub reference_max_pelvis_error: f32,
 }
 
 impl EnvConfig {
@@ -43,6 +47,7 @@ impl EnvConfig {
             critic_lin_vel_scale: 2.0,
             proprio: ProprioConfig::for_profile(profile),
             reset: ResetConfig::default(),
+            reference_max_pelvis_error: 0.0,
         }
     }
 }

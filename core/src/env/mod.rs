@@ -98,6 +98,11 @@ impl TaskVecEnv {
         anyhow::ensure!(cfg.num_envs > 0, "env.num_envs must be at least 1 (got 0)");
         anyhow::ensure!(cfg.history_length > 0, "env.history_length must be at least 1 (got 0)");
         anyhow::ensure!(cfg.amp_window > 0, "env.amp_window must be at least 1 (got 0)");
+        anyhow::ensure!(
+            cfg.reference_max_pelvis_error.is_finite() && cfg.reference_max_pelvis_error >= 0.0,
+            "env.reference_max_pelvis_error = {}: expected a distance ≥ 0 (0 = never)",
+            cfg.reference_max_pelvis_error
+        );
         let task_schema = build.task_observation.schema();
         let task_obs_dim = task_schema.dim();
         let dt = sim_cfg.dt * sim_cfg.decimation as f32;
@@ -109,6 +114,15 @@ impl TaskVecEnv {
         };
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
         let spec = make_spec(&build, &rewards, &cfg, &task_schema, dt, action_bounds(&model, &sim_cfg));
+        let reference = match rewards.iter().find(|w| w.term.reads_reference()) {
+            Some(w) => Some(build.motion.clone().ok_or_else(|| {
+                anyhow::anyhow!(
+                    "reward term `{}` tracks reference clips, but the task declares no reference motions",
+                    w.term.name()
+                )
+            })?),
+            None => None,
+        };
         let shared = Shared {
             cfg,
             randomization,
@@ -119,6 +133,7 @@ impl TaskVecEnv {
             amp_layout: build.amp_layout,
             max_steps,
             task_info_dim: build.info_names.len(),
+            reference,
         };
         Ok(Self {
             slots: Vec::new(),

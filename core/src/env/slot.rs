@@ -6,11 +6,15 @@ use super::capture::{StepMemory, capture, remember};
 use super::config::EnvConfig;
 use crate::observe::{ObsHistory, PROPRIO_DIM, write_proprio};
 use crate::task::{
-    EstimateState, JointVec, ObjectEstimate, Snapshot, TaskEnv, WeightedReward, estimate_in_base,
+    EstimateState, JointVec, NUM_JOINTS, ObjectEstimate, ReferencePelvis, ReferenceTarget, Snapshot, TaskEnv,
+    WeightedReward, estimate_in_base,
 };
+use physhsi_math::{heading, heading_quat};
 use physhsi_motion::features::AmpLayout;
+use physhsi_motion::library::MotionLib;
 use physhsi_sim::{DomainRandomization, World};
 use rand_chacha::ChaCha8Rng;
+use std::sync::Arc;
 
 /// What every slot shares (read-only while stepping).
 pub struct Shared {
@@ -32,6 +36,9 @@ pub struct Shared {
     pub max_steps: u32,
     /// Number of info values the task writes.
     pub task_info_dim: usize,
+    /// The motion library episodes track ([`TaskEnv::tracked_clip`]), when a reward term reads
+    /// [`Snapshot::reference`].
+    pub reference: Option<Arc<MotionLib>>,
 }
 
 /// What one slot produced in one step.
@@ -93,6 +100,8 @@ pub struct Slot {
     amp_frames: usize,
     /// The observations returned by the last step (a blow-up's terminal observation).
     last_obs: (Vec<f32>, Vec<f32>),
+    /// The clip the episode re-enacts and its start time ([`TaskEnv::tracked_clip`]).
+    tracked: Option<(usize, f32)>,
 }
 
 impl Slot {
@@ -111,6 +120,7 @@ impl Slot {
             amp,
             amp_frames: 0,
             last_obs: (Vec::new(), Vec::new()),
+            tracked: None,
         }
     }
 
@@ -135,6 +145,7 @@ impl Slot {
         }
         self.memory = StepMemory::at_reset(&self.world);
         self.step = 0;
+        self.tracked = self.task.tracked_clip();
         let s = self.snapshot();
         let (frame, task_obs) = self.actor_frame(&s, shared);
         if shared.cfg.reset_history {
@@ -220,7 +231,7 @@ impl Slot {
         let health = self.world.step(action);
         out.physics_s = t_physics.elapsed().as_secs_f64();
         let t_other = std::time::Instant::now();
-        let s = self.snapshot();
+        let mut s = self.snapshot();
         let blown = !health.is_ok() || !snapshot_is_finite(&s);
         if blown {
             out.done = true;
@@ -243,6 +254,7 @@ impl Slot {
             return Ok(out);
         }
         self.step += 1;
+        s.reference = self.reference_target(&s, shared);
         for (k, w) in shared.rewards.iter().enumerate() {
             let v = w.term.compute(&s);
             if v.is_finite() {
@@ -263,7 +275,7 @@ impl Slot {
         if audit {
             out.audit = Some(s.clone());
         }
-        let termination = self.task.termination(&s);
+        let termination = self.task.termination(&s).or_else(|| tracking_lost(&s, &shared.cfg));
         let timeout = self.step >= shared.max_steps;
         let (frame, task_obs) = self.actor_frame(&s, shared);
         self.history.push(&frame);
@@ -292,6 +304,43 @@ impl Slot {
         out.other_s = t_other.elapsed().as_secs_f64();
         Ok(out)
     }
+
+    /// Where the tracked clip is as many control steps after the episode's start as the episode
+    /// has run (its last
+    /// frame once it has ended), its pelvis placed relative to the task's object as the clip has
+    /// it relative to its own; `None` when nothing reads it or the episode follows no clip.
+    fn reference_target(&self, s: &Snapshot, shared: &Shared) -> Option<ReferenceTarget> {
+        let (lib, (clip, start)) = (shared.reference.as_ref()?, self.tracked?);
+        let time = (start + self.step as f32 * s.dt).min(lib.duration(clip));
+        let at = lib.state(clip, time, true);
+        let mut q = [0.0; NUM_JOINTS];
+        for (dst, src) in q.iter_mut().zip(&at.joint_pos) {
+            *dst = *src;
+        }
+        let pelvis = match (at.object, self.task.amp_object(s)) {
+            (Some(clip_object), Some(object)) => {
+                let offset =
+                    heading_quat(&clip_object.rot).inverse_transform_vector(&(at.root_pos - clip_object.pos));
+                Some(ReferencePelvis {
+                    pos: object.pos + heading_quat(&object.rot).transform_vector(&offset),
+                    heading: heading(&object.rot) + heading(&at.root_rot) - heading(&clip_object.rot),
+                })
+            }
+            _ => None,
+        };
+        Some(ReferenceTarget { q, pelvis })
+    }
+}
+
+/// Reason of an episode ended by [`EnvConfig::reference_max_pelvis_error`].
+pub const TRACKING_LOST: &str = "tracking_lost";
+
+/// `Some(TRACKING_LOST)` when the pelvis is farther from the tracked clip's than the config
+/// allows.
+fn tracking_lost(s: &Snapshot, cfg: &EnvConfig) -> Option<&'static str> {
+    let limit = cfg.reference_max_pelvis_error;
+    let pelvis = s.reference.as_ref()?.pelvis?;
+    (limit > 0.0 && (s.base.pos - pelvis.pos).norm() > limit).then_some(TRACKING_LOST)
 }
 
 fn snapshot_is_finite(s: &Snapshot) -> bool {

@@ -45,6 +45,8 @@ pub fn build_task(task: &dyn Task, settings: &mut RunSettings, assets: &Assets) 
     };
     let mut build = task.build(&ctx)?;
     let mut rewards: Vec<WeightedReward> = std::mem::take(&mut build.rewards);
+    settings.tracking.validate()?;
+    rewards.extend(settings.tracking.term());
     rewards.extend(regularization_rewards(&settings.regularization, Arc::new(joint_limits(&model))));
     settings.learn.reward.weights = rewards.iter().map(|w| (w.term.name().to_string(), w.weight)).collect();
     let expert: Option<Box<dyn ExpertSource>> = match (&build.amp_layout, &build.motion) {

@@ -2,13 +2,14 @@
 //! overrides layered into one TOML table, then split into the owners' structs.
 //!
 //! Sections: `profile`, `sim` (simulator), `randomization` (domain randomization), `env`
-//! (observations, resets, env count), `rewards.regularization`, `learn` (PPO, AMP, networks,
+//! (observations, resets, env count), `rewards.regularization`, `rewards.tracking` (the optional
+//! reference-tracking shaping term), `learn` (PPO, AMP, networks,
 //! reward composition, seed, iterations) and `task` (the task's own keys).
 
 use crate::config::{self, ConfigError};
 use crate::env::EnvConfig;
 use crate::profile::Profile;
-use crate::rewards::RegularizationConfig;
+use crate::rewards::{RegularizationConfig, TrackingConfig};
 use crate::task::Task;
 use physhsi_learn::config::LearnConfig;
 use physhsi_sim::{DomainRandomization, SimConfig};
@@ -54,6 +55,8 @@ pub struct RunSettings {
     pub env: EnvConfig,
     /// Regularization reward terms.
     pub regularization: RegularizationConfig,
+    /// The reference-tracking shaping term.
+    pub tracking: TrackingConfig,
     /// Learner.
     pub learn: LearnConfig,
     /// The task's own section, for [`Task::build`].
@@ -79,6 +82,10 @@ pub fn default_table(task: &dyn Task, profile: Profile) -> Result<Table, ConfigE
             "rewards.regularization",
             &RegularizationConfig::for_profile(profile),
         )?),
+    );
+    rewards.insert(
+        "tracking".into(),
+        Value::Table(config::to_table("rewards.tracking", &TrackingConfig::default())?),
     );
     t.insert("rewards".into(), Value::Table(rewards));
     t.insert("learn".into(), Value::Table(config::to_table("learn", &LearnConfig::for_profile(profile))?));
@@ -112,6 +119,7 @@ impl RunSettings {
             randomization: config::section(&effective, "randomization")?,
             env: config::section(&effective, "env")?,
             regularization: config::section(&rewards, "regularization")?,
+            tracking: config::section(&rewards, "tracking")?,
             learn: config::section(&effective, "learn")?,
             task: config::section(&effective, "task")?,
             effective,

@@ -17,6 +17,8 @@ pub struct TrainPlan {
     pub iterations: Option<usize>,
     /// Resume from this checkpoint.
     pub resume: Option<PathBuf>,
+    /// Start a fresh run's networks from this checkpoint ([`Trainer::warm_start`]).
+    pub warm_start: Option<PathBuf>,
     /// Stop (with a checkpoint) after the first iteration that ends past this wall-clock budget.
     pub time_limit: Option<std::time::Duration>,
     /// Record the first envs to MCAP.
@@ -80,18 +82,18 @@ pub fn train(
     }
     physhsi_files::write_atomic(&plan.out_dir.join("config.toml"), settings.to_toml().as_bytes())?;
     let iterations = plan.iterations.unwrap_or(settings.learn.iterations);
-    let mut runner = match &plan.resume {
-        Some(ck) => {
+    let out = Some(plan.out_dir.clone());
+    let mut runner = match (&plan.resume, &plan.warm_start) {
+        (Some(_), Some(_)) => anyhow::bail!("--resume and --warm-start exclude each other"),
+        (Some(ck), None) => {
             tracing::info!(checkpoint = %ck.display(), "resuming");
-            Trainer::resume(
-                ck,
-                Some(settings.learn.clone()),
-                built.env,
-                built.expert,
-                Some(plan.out_dir.clone()),
-            )?
+            Trainer::resume(ck, Some(settings.learn.clone()), built.env, built.expert, out)?
         }
-        None => Trainer::new(settings.learn.clone(), built.env, built.expert, Some(plan.out_dir.clone()))?,
+        (None, Some(ck)) => {
+            tracing::info!(checkpoint = %ck.display(), "warm start");
+            Trainer::warm_start(ck, settings.learn.clone(), built.env, built.expert, out)?
+        }
+        (None, None) => Trainer::new(settings.learn.clone(), built.env, built.expert, out)?,
     };
     let done = runner.iteration();
     let remaining = iterations.saturating_sub(done);

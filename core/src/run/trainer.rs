@@ -57,6 +57,31 @@ impl Trainer {
         })
     }
 
+    /// A fresh PPO run of `cfg` whose networks and normalizers start from the PPO checkpoint
+    /// `checkpoint` (`physhsi_learn::runner::Runner::warm_start`): a stage whose reward terms
+    /// differ from the checkpoint's.
+    pub fn warm_start(
+        checkpoint: &Path,
+        cfg: LearnConfig,
+        env: TaskVecEnv,
+        expert: Option<Box<dyn ExpertSource>>,
+        out_dir: Option<PathBuf>,
+    ) -> anyhow::Result<Self> {
+        anyhow::ensure!(
+            cfg.algorithm == Algorithm::Ppo,
+            "--warm-start: only PPO runs warm-start (learn.algorithm = {:?})",
+            cfg.algorithm
+        );
+        let mut r = physhsi_learn::checkpoint::Reader::open(checkpoint)?;
+        let held = r.str("kind")?;
+        anyhow::ensure!(
+            held == kind::PPO_CHECKPOINT,
+            "--warm-start {}: holds a `{held}`, not a PPO training checkpoint",
+            checkpoint.display()
+        );
+        Ok(Trainer::Ppo(Box::new(Runner::warm_start(checkpoint, cfg, env, expert, out_dir)?)))
+    }
+
     /// Trains up to `iterations` more iterations, stopping after the first one past `deadline`.
     pub fn train_until(
         &mut self,

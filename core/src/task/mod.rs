@@ -23,7 +23,8 @@ pub use observation::{ObsSchema, ObsSlice, Observation};
 pub use registry::{TaskRegistration, UnknownTask, duplicate_names, find_task, registered_tasks};
 pub use reward::{Reward, RewardGroup, WeightedReward};
 pub use snapshot::{
-    BaseState, ContactForces, JointVec, KeyLinks, NUM_JOINTS, ObjectSnapshot, Pose, Snapshot,
+    BaseState, ContactForces, JointVec, KeyLinks, NUM_JOINTS, ObjectSnapshot, Pose, ReferencePelvis,
+    ReferenceTarget, Snapshot,
 };
 
 use crate::profile::Profile;
@@ -214,6 +215,14 @@ pub trait TaskEnv: Send {
     /// episodes with it.
     fn success(&self, s: &Snapshot) -> Option<bool> {
         let _ = s;
+        None
+    }
+
+    /// The clip (index in the task's motion library) this episode re-enacts and the clip time
+    /// it started at: a reference-state start, or a default start whose scene is placed as a
+    /// clip has it at that time. `None` (the default) when the episode follows no clip. The
+    /// reference-tracking shaping term (`[rewards.tracking]`) follows it from there.
+    fn tracked_clip(&self) -> Option<(usize, f32)> {
         None
     }
 

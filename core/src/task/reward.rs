@@ -17,6 +17,11 @@ pub trait Reward: Send + Sync {
     fn group(&self) -> RewardGroup;
     /// The unweighted value of the term for this state.
     fn compute(&self, s: &Snapshot) -> f32;
+    /// Whether the term reads [`Snapshot::reference`]; the environment fills it only when some
+    /// term does (default `false`).
+    fn reads_reference(&self) -> bool {
+        false
+    }
 }
 
 /// A reward term with its weight.

@@ -186,6 +186,29 @@ pub struct ObjectSnapshot {
     pub enabled: bool,
 }
 
+/// Where the reference clip an episode re-enacts ([`super::TaskEnv::tracked_clip`]) is at this
+/// instant, mapped onto the robot's scene: what the reference-tracking shaping term compares the
+/// state with.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct ReferenceTarget {
+    /// The clip's joint positions (rad).
+    pub q: JointVec,
+    /// The clip's pelvis position and heading placed relative to the task's object as the clip
+    /// has them relative to its own object (world frame); `None` without an object.
+    pub pelvis: Option<ReferencePelvis>,
+}
+
+/// A reference pelvis position and heading in the world.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct ReferencePelvis {
+    /// Position (m).
+    #[serde(with = "vec3")]
+    #[schemars(with = "[f32; 3]")]
+    pub pos: Vec3,
+    /// Heading (rad).
+    pub heading: f32,
+}
+
 /// Everything a task may read after a control step. Serialized (the audit log) with vectors as
 /// `[x, y, z]` and orientations as `[x, y, z, w]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
@@ -221,6 +244,9 @@ pub struct Snapshot {
     pub contacts: ContactForces,
     /// Scene objects, in the order the task created them.
     pub objects: Vec<ObjectSnapshot>,
+    /// The reference the episode tracks at this instant, when a reward term reads it and the
+    /// episode re-enacts a clip.
+    pub reference: Option<ReferenceTarget>,
 }
 
 impl Snapshot {

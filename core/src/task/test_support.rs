@@ -33,5 +33,6 @@ pub fn resting_snapshot() -> Snapshot {
         },
         contacts: ContactForces::default(),
         objects: Vec::new(),
+        reference: None,
     }
 }

@@ -42,6 +42,8 @@ pub struct SitDownEnv {
     placement: ChairPlacement,
     mask: StaticObjectMask,
     reference_reset: bool,
+    /// The sitDown clip this episode re-enacts and its start time.
+    tracked: Option<(usize, f32)>,
 }
 
 impl SitDownEnv {
@@ -49,7 +51,7 @@ impl SitDownEnv {
     pub fn new(cfg: SitDownConfig, reset_cfg: ResetConfig, motion: Option<Arc<Motion>>) -> Self {
         let mask = StaticObjectMask::new(cfg.mask.clone());
         let placement = ChairPlacement { seat: Vec3::new(2.0, 0.0, 0.45), yaw: 0.0, size: [0.4, 0.4] };
-        Self { cfg, reset_cfg, motion, chair: None, placement, mask, reference_reset: false }
+        Self { cfg, reset_cfg, motion, chair: None, placement, mask, reference_reset: false, tracked: None }
     }
 
     fn place_chair(&mut self, world: &mut World) -> anyhow::Result<()> {
@@ -73,14 +75,15 @@ impl SitDownEnv {
 
 /// A chair placed relative to the robot exactly as a random sitDown clip places it relative to
 /// its pelvis at a phase drawn from `cfg.scene.clip_phase` (the first frame by default), no
-/// closer than `min_distance` ([`ClipRelative`]); `None` without clips.
+/// closer than `min_distance` ([`ClipRelative`]), with the clip and the time it was taken at;
+/// `None` without clips.
 fn in_distribution_chair(
     motion: &Motion,
     cfg: &SitDownConfig,
     robot_pos: Vec3,
     robot_rot: &Quat,
     rng: &mut ChaCha8Rng,
-) -> Option<ChairPlacement> {
+) -> Option<(ChairPlacement, (usize, f32))> {
     let skill = motion.sit_skill?;
     let lib = motion.rsi.lib();
     let clips: Vec<usize> =
@@ -89,7 +92,7 @@ fn in_distribution_chair(
     let time = uniform(rng, cfg.scene.clip_phase).clamp(0.0, 1.0) * lib.duration(clip);
     let relation = ClipRelative::of_clip(lib, clip, time, cfg.scene.min_distance)?;
     let (seat, yaw) = relation.place(robot_pos, robot_rot);
-    Some(ChairPlacement { seat, yaw, size: random_size(&cfg.scene, rng) })
+    Some((ChairPlacement { seat, yaw, size: random_size(&cfg.scene, rng) }, (clip, relation.time)))
 }
 
 fn seat_of(s: &Snapshot) -> Option<(Vec3, f32)> {
@@ -112,10 +115,14 @@ impl TaskEnv for SitDownEnv {
         let motion = self.motion.clone();
         let drawn = motion.as_ref().and_then(|m| m.rsi.draw(rng));
         self.reference_reset = drawn.is_some();
+        self.tracked = None;
         let robot = match (&motion, drawn) {
             (Some(m), Some(drawn)) => {
                 let state = reference_state(world, &drawn.state, Vec3::zeros(), &self.reset_cfg, rng);
                 let from_clip = (Some(drawn.skill) == m.sit_skill).then_some(drawn.state.object).flatten();
+                if from_clip.is_some() {
+                    self.tracked = Some((drawn.state.clip, drawn.state.time));
+                }
                 self.placement = match from_clip {
                     // The scene after the sampled phase: the chair where the clip sits.
                     Some(chair) => ChairPlacement {
@@ -135,8 +142,13 @@ impl TaskEnv for SitDownEnv {
                     }
                     _ => None,
                 };
-                self.placement =
-                    from_data.unwrap_or_else(|| random_chair(&self.cfg.scene, [pos.x, pos.y], rng));
+                self.placement = match from_data {
+                    Some((placement, tracked)) => {
+                        self.tracked = Some(tracked);
+                        placement
+                    }
+                    None => random_chair(&self.cfg.scene, [pos.x, pos.y], rng),
+                };
                 default_state(world, pos, rot, &self.reset_cfg, rng)
             }
         };
@@ -167,6 +179,10 @@ impl TaskEnv for SitDownEnv {
 
     fn started_from_reference(&self) -> bool {
         self.reference_reset
+    }
+
+    fn tracked_clip(&self) -> Option<(usize, f32)> {
+        self.tracked
     }
 }
 

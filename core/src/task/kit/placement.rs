@@ -42,6 +42,8 @@ pub struct ClipRelative {
     pub yaw: f32,
     /// The object's world height in the clip.
     pub height: f32,
+    /// The clip time (s) the relation was taken at.
+    pub time: f32,
 }
 
 /// How far back in the clip [`clip_relative`] steps while the object is too close.
@@ -59,7 +61,7 @@ impl ClipRelative {
             let offset = heading_quat(&at.root_rot).inverse_transform_vector(&(object.pos - at.root_pos));
             if offset.xy().norm() >= min_distance || time <= 0.0 {
                 let yaw = heading(&object.rot) - heading(&at.root_rot);
-                return Some(Self { offset, yaw, height: object.pos.z });
+                return Some(Self { offset, yaw, height: object.pos.z, time });
             }
             time = (time - PHASE_STEP_S).max(0.0);
         }
@@ -98,7 +100,8 @@ mod tests {
         fn placing_a_relation_keeps_distance_and_relative_heading(
             x in -3.0f32..3.0, y in -3.0f32..3.0, robot_yaw in -3.0f32..3.0, rel_yaw in -3.0f32..3.0,
         ) {
-            let rel = ClipRelative { offset: Vec3::new(0.8, -0.3, 0.4), yaw: rel_yaw, height: 0.45 };
+            let rel =
+                ClipRelative { offset: Vec3::new(0.8, -0.3, 0.4), yaw: rel_yaw, height: 0.45, time: 0.0 };
             let rot = Quat::from_axis_angle(&nalgebra::Vector3::z_axis(), robot_yaw);
             let (pos, yaw) = rel.place(Vec3::new(x, y, 0.8), &rot);
             prop_assert!(((pos - Vec3::new(x, y, 0.0)).xy().norm() - 0.8f32.hypot(0.3)).abs() < 1e-4);
