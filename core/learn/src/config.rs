@@ -126,7 +126,8 @@ pub struct PpoConfig {
     pub minibatches: usize,
     /// Ratio clip (0.2).
     pub clip: f32,
-    /// Value clip (0.2); `None` for an unclipped value loss.
+    /// Value clip (0.2); `"none"` for an unclipped value loss.
+    #[serde(default, with = "physhsi_profile::optional")]
     pub value_clip: Option<f32>,
     /// Value-loss coefficient (1.0).
     pub value_coef: f32,
@@ -179,7 +180,8 @@ pub struct AmpConfig {
     /// Hidden activation (ReLU).
     pub activation: Activation,
     /// Layers after the first start at U(−s, s) weights and zero bias (release: s = 1.0);
-    /// `None` for PyTorch's default everywhere.
+    /// `"none"` for PyTorch's default everywhere.
+    #[serde(default, with = "physhsi_profile::optional")]
     pub later_layer_init: Option<f32>,
     /// Policy-window replay buffer capacity, 0 = off (release). When on, the discriminator's
     /// policy samples are drawn from the last `replay_capacity` windows (this rollout's included)

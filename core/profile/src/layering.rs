@@ -3,7 +3,8 @@
 //!
 //! Merging is strict: a key that the base does not have is a typo and an error that lists the
 //! keys that do exist, and a value of the wrong type is an error that names the expected type
-//! (an integer is accepted where the base has a float). Tables merge key by key, with two
+//! (an integer is accepted where the base has a float, and an optional key's unset value
+//! [`crate::optional::NONE`] and a value replace each other). Tables merge key by key, with two
 //! exceptions: an empty table in the base is open (free-form sections accept any keys), and a
 //! table that names a different variant than the base's (`kind = …`, e.g.
 //! `learn.reward.style`) replaces it whole, so that fields of the other variant do not leak in;
@@ -66,6 +67,8 @@ fn join_key(prefix: &str, key: &str) -> String {
 fn coerce(old: &Value, new: &Value, key: &str, source_name: &str) -> Result<Value, LayerError> {
     match (old, new) {
         (Value::Float(_), Value::Integer(i)) => Ok(Value::Float(*i as f64)),
+        // An optional key: unset and set replace each other (the owner checks the value's type).
+        (Value::String(s), _) | (_, Value::String(s)) if s == crate::optional::NONE => Ok(new.clone()),
         (a, b) if std::mem::discriminant(a) == std::mem::discriminant(b) => Ok(new.clone()),
         _ => Err(LayerError::WrongType {
             source_name: source_name.to_string(),
@@ -245,5 +248,17 @@ mod tests {
         let over: Table = "sed = 2".parse().unwrap();
         let err = merge_strict(&mut t, &over, "", "--set").unwrap_err().to_string();
         assert!(err.contains("`sed`") && err.contains("rate, seed"), "{err}");
+    }
+
+    /// An optional key's unset value and a value replace each other; other strings do not.
+    #[test]
+    fn an_optional_key_can_be_set_and_unset() {
+        let mut t: Table = "clip = \"none\"\nname = \"a\"".parse().unwrap();
+        merge_strict(&mut t, &"clip = 0.2".parse().unwrap(), "", "--set").unwrap();
+        assert_eq!(t["clip"], Value::Float(0.2));
+        merge_strict(&mut t, &"clip = \"none\"".parse().unwrap(), "", "--set").unwrap();
+        assert_eq!(t["clip"], Value::String("none".into()));
+        let err = merge_strict(&mut t, &"name = 3".parse().unwrap(), "", "--set").unwrap_err().to_string();
+        assert!(err.contains("`name`") && err.contains("expected string"), "{err}");
     }
 }

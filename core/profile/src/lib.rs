@@ -6,6 +6,7 @@
 //! `--set` overrides change single keys on top of it.
 
 pub mod layering;
+pub mod optional;
 
 use serde::{Deserialize, Serialize};
 use std::fmt;
