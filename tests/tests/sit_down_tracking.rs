@@ -95,3 +95,74 @@ fn losing_the_clip_ends_the_episode() {
     let (_, out) = one_step(&assets, &[&["rewards.tracking.weight=1.0"][..], &sit_clips[..]].concat());
     assert!(out.episodes.is_empty(), "{:?}", out.episodes);
 }
+
+/// A staged run through the public API: a run without the term, a warm-started stage that adds
+/// it (which `--resume` refuses: the reward terms differ), and the paper's evaluation of the
+/// stage's policy, whose env has no tracking term.
+#[test]
+fn a_tracking_stage_warm_starts_from_a_plain_run_and_evaluates_without_the_term() {
+    use physhsi_core::run::eval::{EvalPlan, evaluate};
+    use physhsi_core::run::train::{TrainPlan, latest_checkpoint, train};
+    use physhsi_core::task::{SceneSet, Task};
+    let Some(assets) = physhsi_assets::for_test("a_tracking_stage_warm_starts_from_a_plain_run") else {
+        return;
+    };
+    let small = |extra: &[&str]| {
+        let mut sets = vec![
+            "env.num_envs=8",
+            "learn.steps_per_env=8",
+            "learn.ppo.minibatches=2",
+            "learn.ppo.epochs=1",
+            "learn.networks.actor_hidden=[32]",
+            "learn.networks.critic_hidden=[32]",
+            "learn.amp.hidden=[32]",
+            "learn.save_every=0",
+            "task.episode_length_s=1.0",
+        ];
+        sets.extend_from_slice(extra);
+        let sets: Vec<_> = sets.iter().map(|s| parse_set(s).unwrap()).collect();
+        RunSettings::build(&SitDown, Profile::Paper, None, &sets).unwrap()
+    };
+    let plan = |dir: &std::path::Path, warm_start: Option<std::path::PathBuf>| TrainPlan {
+        out_dir: dir.to_path_buf(),
+        iterations: Some(2),
+        resume: None,
+        warm_start,
+        time_limit: None,
+        record: None,
+    };
+    let plain = tempfile::tempdir().unwrap();
+    train(&SitDown, small(&[]), &assets, &plan(plain.path(), None)).unwrap();
+    let plain_ck = latest_checkpoint(plain.path()).unwrap();
+
+    let tracking = ["rewards.tracking.weight=1.0", "env.reference_max_pelvis_error=0.5"];
+    let stage = tempfile::tempdir().unwrap();
+    let mut resumed = plan(stage.path(), None);
+    resumed.resume = Some(plain_ck.clone());
+    let err = train(&SitDown, small(&tracking), &assets, &resumed).unwrap_err().to_string();
+    assert!(err.contains("different env declaration"), "{err}");
+    train(&SitDown, small(&tracking), &assets, &plan(stage.path(), Some(plain_ck))).unwrap();
+    let log = std::fs::read_to_string(stage.path().join("train.jsonl")).unwrap();
+    let first: serde_json::Value = serde_json::from_str(log.lines().next().unwrap()).unwrap();
+    assert_eq!(first["iteration"], 0, "a warm start is a fresh run");
+    assert!(first["reward_terms"][TRACKING_TERM].as_f64().is_some_and(f64::is_finite), "{first}");
+
+    let eval_plan = EvalPlan {
+        checkpoint: latest_checkpoint(stage.path()).unwrap(),
+        episodes: 2,
+        seeds: 1,
+        scenes: "in_distribution".into(),
+        starts: "default".into(),
+        out_dir: stage.path().join("eval"),
+        record: None,
+    };
+    let eval_settings = small(
+        &SitDown
+            .evaluation_overrides(SceneSet::InDistribution)
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+    );
+    let report = evaluate(&SitDown, "sit_down", eval_settings, &assets, &eval_plan).unwrap();
+    assert_eq!(report.end_reasons.values().sum::<usize>(), 2);
+}

@@ -92,6 +92,25 @@ pub struct EnvSpec {
     pub action_bounds: Option<Vec<[f32; 2]>>,
 }
 
+impl EnvSpec {
+    /// What differs between the observation, action and discriminator layouts of `self` and
+    /// `other` (`"actor observation"`, `"critic observation"`, `"action width"`,
+    /// `"discriminator observation"`); empty when a policy of one runs on the other. Reward terms
+    /// and info names are not layouts: a policy runs whatever it was rewarded with.
+    pub fn layout_differences(&self, other: &EnvSpec) -> Vec<&'static str> {
+        [
+            ("actor observation", self.actor_obs == other.actor_obs),
+            ("critic observation", self.critic_obs == other.critic_obs),
+            ("action width", self.action_dim == other.action_dim),
+            ("discriminator observation", self.amp_obs == other.amp_obs),
+        ]
+        .into_iter()
+        .filter(|(_, same)| !same)
+        .map(|(what, _)| what)
+        .collect()
+    }
+}
+
 /// How one episode ended: reported by [`VecEnv::step`] for every env whose episode ended.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EpisodeSummary {

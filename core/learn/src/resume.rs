@@ -110,14 +110,7 @@ impl<E: VecEnv> Runner<E> {
     ) -> Result<Self, LearnError> {
         let ck = Checkpoint::load(path)?;
         let bad = |m: String| LearnError::Checkpoint { path: path.to_path_buf(), message: m };
-        let spec = env.spec();
-        let layouts = [
-            ("actor observation", ck.spec.actor_obs == spec.actor_obs),
-            ("critic observation", ck.spec.critic_obs == spec.critic_obs),
-            ("action width", ck.spec.action_dim == spec.action_dim),
-            ("discriminator observation", ck.spec.amp_obs == spec.amp_obs),
-        ];
-        let differ: Vec<&str> = layouts.iter().filter(|(_, same)| !same).map(|(what, _)| *what).collect();
+        let differ = ck.spec.layout_differences(&env.spec());
         if !differ.is_empty() {
             return Err(bad(format!(
                 "cannot warm-start: the run's {} differ from the checkpoint's",

@@ -183,10 +183,12 @@ pub fn evaluate(
     });
     for seed in 0..plan.seeds {
         let mut built = build_task(task, &mut settings, assets)?;
+        let differ = policy.spec.layout_differences(&built.env.spec());
         anyhow::ensure!(
-            built.env.spec() == policy.spec,
-            "checkpoint {} was trained on a different observation/action layout than {task_name} builds now",
-            plan.checkpoint.display()
+            differ.is_empty(),
+            "checkpoint {} was trained on another layout than {task_name} builds now: its {} differ",
+            plan.checkpoint.display(),
+            differ.join(", ")
         );
         if let (0, Some(r)) = (seed, &plan.record) {
             r.start(&mut built.env, &settings)?;
