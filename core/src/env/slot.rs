@@ -306,9 +306,9 @@ impl Slot {
     }
 
     /// Where the tracked clip is as many control steps after the episode's start as the episode
-    /// has run (its last
-    /// frame once it has ended), its pelvis placed relative to the task's object as the clip has
-    /// it relative to its own; `None` when nothing reads it or the episode follows no clip.
+    /// has run (its last frame once it has ended), its pelvis placed relative to the task's
+    /// object ([`TaskEnv::amp_object`]) as the clip has it relative to its own; `None` when
+    /// nothing reads it or the episode follows no clip.
     fn reference_target(&self, s: &Snapshot, shared: &Shared) -> Option<ReferenceTarget> {
         let (lib, (clip, start)) = (shared.reference.as_ref()?, self.tracked?);
         let time = (start + self.step as f32 * s.dt).min(lib.duration(clip));
@@ -333,7 +333,7 @@ impl Slot {
 }
 
 /// Reason of an episode ended by [`EnvConfig::reference_max_pelvis_error`].
-pub const TRACKING_LOST: &str = "tracking_lost";
+const TRACKING_LOST: &str = "tracking_lost";
 
 /// `Some(TRACKING_LOST)` when the pelvis is farther from the tracked clip's than the config
 /// allows.
