@@ -56,6 +56,34 @@ pub enum ConfigError {
     Profile(#[from] crate::profile::UnknownProfile),
 }
 
+/// Checks that `[lo, hi]` at config key `key` is an ordered finite range within `[min, max]`.
+pub fn check_range(key: &str, [lo, hi]: [f32; 2], min: f32, max: f32) -> anyhow::Result<()> {
+    if !(lo.is_finite() && hi.is_finite() && min <= lo && lo <= hi && hi <= max) {
+        anyhow::bail!("{key} = [{lo}, {hi}]: expected [lo, hi] with {min} ≤ lo ≤ hi ≤ {max}");
+    }
+    Ok(())
+}
+
+/// Checks that each `(key, value)` is a finite number ≥ 0, naming the first that is not.
+pub fn check_non_negative<'a>(values: impl IntoIterator<Item = (&'a str, f32)>) -> anyhow::Result<()> {
+    for (key, v) in values {
+        if !(v.is_finite() && v >= 0.0) {
+            anyhow::bail!("{key} = {v}: expected a finite number ≥ 0");
+        }
+    }
+    Ok(())
+}
+
+/// Checks that each `(key, value)` is a finite number > 0, naming the first that is not.
+pub fn check_positive<'a>(values: impl IntoIterator<Item = (&'a str, f32)>) -> anyhow::Result<()> {
+    for (key, v) in values {
+        if !(v.is_finite() && v > 0.0) {
+            anyhow::bail!("{key} = {v}: expected a finite number > 0");
+        }
+    }
+    Ok(())
+}
+
 /// Parses one `--set key.path=value` expression. The value is read as a TOML value
 /// (`3`, `0.5`, `true`, `[1, 2]`, `"text"`); anything that is not valid TOML is taken as a string.
 pub fn parse_set(expr: &str) -> Result<(String, Value), ConfigError> {
@@ -151,6 +179,26 @@ pub fn layered(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn ranges_out_of_order_or_bounds_are_named() {
+        check_range("task.x", [0.2, 0.5], 0.0, 1.0).unwrap();
+        let e = check_range("task.x", [0.5, 0.2], 0.0, 1.0).unwrap_err().to_string();
+        assert!(e.contains("task.x = [0.5, 0.2]"), "{e}");
+        assert!(check_range("task.x", [0.0, 1.5], 0.0, 1.0).is_err());
+        assert!(check_range("task.x", [f32::NAN, 0.5], 0.0, 1.0).is_err());
+    }
+
+    #[test]
+    fn negative_or_zero_values_are_named() {
+        check_non_negative([("a.b", 0.0), ("a.c", 2.0)]).unwrap();
+        let e = check_non_negative([("a.b", 0.0), ("a.c", -1.0)]).unwrap_err().to_string();
+        assert!(e.contains("a.c = -1"), "{e}");
+        assert!(check_non_negative([("a.b", f32::INFINITY)]).is_err());
+        check_positive([("a.b", 0.5)]).unwrap();
+        let e = check_positive([("a.b", 0.0)]).unwrap_err().to_string();
+        assert!(e.contains("a.b = 0") && e.contains("> 0"), "{e}");
+    }
 
     fn defaults() -> Table {
         r#"

@@ -92,9 +92,7 @@ impl<E: VecEnv> Runner<E> {
         let cfg = resumed_config(path, ck.cfg, current)?;
         Runner::from_parts(cfg, env, expert, ck.learner, state, out_dir)
     }
-}
 
-impl<E: VecEnv> Runner<E> {
     /// A fresh run of `cfg` (iteration 0, its seed, fresh optimizer moments and learning rate)
     /// whose actor, critic, discriminator and observation normalizers start from the PPO
     /// checkpoint at `path`: a later stage that changes what [`Runner::resume`] must keep

@@ -98,11 +98,10 @@ impl TaskVecEnv {
         anyhow::ensure!(cfg.num_envs > 0, "env.num_envs must be at least 1 (got 0)");
         anyhow::ensure!(cfg.history_length > 0, "env.history_length must be at least 1 (got 0)");
         anyhow::ensure!(cfg.amp_window > 0, "env.amp_window must be at least 1 (got 0)");
-        anyhow::ensure!(
-            cfg.reference_max_pelvis_error.is_finite() && cfg.reference_max_pelvis_error >= 0.0,
-            "env.reference_max_pelvis_error = {}: expected a distance ≥ 0 (0 = never)",
-            cfg.reference_max_pelvis_error
-        );
+        crate::config::check_non_negative([(
+            "env.reference_max_pelvis_error",
+            cfg.reference_max_pelvis_error,
+        )])?;
         let task_schema = build.task_observation.schema();
         let task_obs_dim = task_schema.dim();
         let dt = sim_cfg.dt * sim_cfg.decimation as f32;

@@ -15,6 +15,7 @@
 //! the task object as in the clip (DeepMimic's pose and root terms; its scales 2 and 10). With
 //! no object in the clip the pose term alone counts. Episodes without a clip get 0.
 
+use crate::config::check_non_negative;
 use crate::task::{Reward, RewardGroup, Snapshot};
 use physhsi_math::{heading, wrap_angle};
 use serde::{Deserialize, Serialize};
@@ -48,18 +49,12 @@ impl Default for TrackingConfig {
 impl TrackingConfig {
     /// Refuses weights and scales that make the term meaningless, naming the key.
     pub fn validate(&self) -> anyhow::Result<()> {
-        let nonnegative = [
-            ("weight", self.weight),
-            ("joint_scale", self.joint_scale),
-            ("pelvis_scale", self.pelvis_scale),
-            ("heading_scale", self.heading_scale),
-        ];
-        for (key, v) in nonnegative {
-            anyhow::ensure!(
-                v.is_finite() && v >= 0.0,
-                "rewards.tracking.{key} = {v}: expected a finite value ≥ 0"
-            );
-        }
+        check_non_negative([
+            ("rewards.tracking.weight", self.weight),
+            ("rewards.tracking.joint_scale", self.joint_scale),
+            ("rewards.tracking.pelvis_scale", self.pelvis_scale),
+            ("rewards.tracking.heading_scale", self.heading_scale),
+        ])?;
         anyhow::ensure!(
             (0.0..=1.0).contains(&self.joint_share),
             "rewards.tracking.joint_share = {}: expected a share in [0, 1]",

@@ -72,13 +72,6 @@ impl Trainer {
             "--warm-start: only PPO runs warm-start (learn.algorithm = {:?})",
             cfg.algorithm
         );
-        let mut r = physhsi_learn::checkpoint::Reader::open(checkpoint)?;
-        let held = r.str("kind")?;
-        anyhow::ensure!(
-            held == kind::PPO_CHECKPOINT,
-            "--warm-start {}: holds a `{held}`, not a PPO training checkpoint",
-            checkpoint.display()
-        );
         Ok(Trainer::Ppo(Box::new(Runner::warm_start(checkpoint, cfg, env, expert, out_dir)?)))
     }
 

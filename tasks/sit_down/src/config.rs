@@ -3,11 +3,11 @@
 
 use crate::rewards::SitRewardConfig;
 use physhsi_core::Profile;
+use physhsi_core::config::{check_non_negative, check_positive, check_range};
 use physhsi_core::task::SceneSet;
 use physhsi_core::task::kit::object_mask::ObjectMaskConfig;
 use physhsi_core::task::kit::placement::AroundRobot;
 pub use physhsi_core::task::kit::random::Range;
-use physhsi_core::task::kit::random::check_range;
 use physhsi_core::task::kit::termination::UprightLimits;
 use serde::{Deserialize, Serialize};
 
@@ -113,18 +113,12 @@ impl SitDownConfig {
         check_range("task.scene.size", s.size, 1e-3, 10.0)?;
         check_range("task.scene.clip_phase", s.clip_phase, 0.0, 1.0)?;
         self.mask.validate("task.mask")?;
-        for (key, v) in [
-            ("episode_length_s", self.episode_length_s),
-            ("scene.thickness", s.thickness),
-            ("success.distance", self.success.distance),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                anyhow::bail!("task.{key} = {v}: expected a positive number");
-            }
-        }
-        if !(s.min_distance.is_finite() && s.min_distance >= 0.0) {
-            anyhow::bail!("task.scene.min_distance = {}: expected a non-negative number", s.min_distance);
-        }
+        check_positive([
+            ("task.episode_length_s", self.episode_length_s),
+            ("task.scene.thickness", s.thickness),
+            ("task.success.distance", self.success.distance),
+        ])?;
+        check_non_negative([("task.scene.min_distance", s.min_distance)])?;
         // A chair is redrawn until it is min_distance away (full scenes and loco reference
         // starts): the offset square must reach that far, or the draw would never end.
         let reach = s.offset[0].abs().max(s.offset[1].abs()) * std::f32::consts::SQRT_2;

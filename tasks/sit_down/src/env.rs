@@ -120,16 +120,17 @@ impl TaskEnv for SitDownEnv {
             (Some(m), Some(drawn)) => {
                 let state = reference_state(world, &drawn.state, Vec3::zeros(), &self.reset_cfg, rng);
                 let from_clip = (Some(drawn.skill) == m.sit_skill).then_some(drawn.state.object).flatten();
-                if from_clip.is_some() {
-                    self.tracked = Some((drawn.state.clip, drawn.state.time));
-                }
                 self.placement = match from_clip {
-                    // The scene after the sampled phase: the chair where the clip sits.
-                    Some(chair) => ChairPlacement {
-                        seat: chair.pos,
-                        yaw: heading(&chair.rot),
-                        size: random_size(&self.cfg.scene, rng),
-                    },
+                    // The scene after the sampled phase: the chair where the clip sits, and the
+                    // episode re-enacts the clip from there.
+                    Some(chair) => {
+                        self.tracked = Some((drawn.state.clip, drawn.state.time));
+                        ChairPlacement {
+                            seat: chair.pos,
+                            yaw: heading(&chair.rot),
+                            size: random_size(&self.cfg.scene, rng),
+                        }
+                    }
                     None => random_chair(&self.cfg.scene, [state.root_pos.x, state.root_pos.y], rng),
                 };
                 state

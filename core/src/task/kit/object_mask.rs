@@ -7,7 +7,8 @@
 //! Both get per-step position noise and a rotation by the per-episode offset and per-step noise
 //! rotations (spec §2.5, paper table "Object Localization").
 
-use super::random::{Range, check_range, random_rotation, symmetric, uniform};
+use super::random::{Range, random_rotation, symmetric, uniform};
+use crate::config::{check_non_negative, check_range};
 use crate::task::{EstimateState, Mask, ObjectEstimate, Pose, Snapshot, estimate_in_base};
 use physhsi_math::{Quat, Vec3};
 use rand::RngCore;
@@ -60,25 +61,20 @@ impl ObjectMaskConfig {
             ..Self::paper()
         }
     }
-}
 
-impl ObjectMaskConfig {
     /// Checks the ranges and noise amplitudes; `section` is the config path of this table
     /// (e.g. `task.mask`), named in errors.
     pub fn validate(&self, section: &str) -> anyhow::Result<()> {
         check_range(&format!("{section}.tag_distance"), self.tag_distance, 0.0, 100.0)?;
-        for (key, v) in [
+        let keys = [
             ("coarse_offset_xy", self.coarse_offset_xy),
             ("coarse_offset_z", self.coarse_offset_z),
             ("position_noise", self.position_noise),
             ("rotation_offset_deg", self.rotation_offset_deg),
             ("rotation_noise_deg", self.rotation_noise_deg),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                anyhow::bail!("{section}.{key} = {v}: expected a non-negative amplitude");
-            }
-        }
-        Ok(())
+        ]
+        .map(|(key, v)| (format!("{section}.{key}"), v));
+        check_non_negative(keys.iter().map(|(k, v)| (k.as_str(), *v)))
     }
 }
 

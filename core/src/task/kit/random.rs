@@ -30,14 +30,6 @@ pub fn random_rotation(rng: &mut (impl Rng + ?Sized), max_deg: f32, positive_oct
     }
 }
 
-/// Checks that `[lo, hi]` at config key `key` is an ordered finite range within `[min, max]`.
-pub fn check_range(key: &str, [lo, hi]: Range, min: f32, max: f32) -> anyhow::Result<()> {
-    if !(lo.is_finite() && hi.is_finite() && min <= lo && lo <= hi && hi <= max) {
-        anyhow::bail!("{key} = [{lo}, {hi}]: expected [lo, hi] with {min} ≤ lo ≤ hi ≤ {max}");
-    }
-    Ok(())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -56,15 +48,6 @@ mod tests {
         assert_eq!(uniform(&mut a, [0.3, 0.3]), 0.3);
         assert_eq!(symmetric(&mut a, 0.0), 0.0);
         assert_eq!(a, b, "an empty range consumes no randomness");
-    }
-
-    #[test]
-    fn ranges_out_of_order_or_bounds_are_named() {
-        check_range("task.x", [0.2, 0.5], 0.0, 1.0).unwrap();
-        let e = check_range("task.x", [0.5, 0.2], 0.0, 1.0).unwrap_err().to_string();
-        assert!(e.contains("task.x = [0.5, 0.2]"), "{e}");
-        assert!(check_range("task.x", [0.0, 1.5], 0.0, 1.0).is_err());
-        assert!(check_range("task.x", [f32::NAN, 0.5], 0.0, 1.0).is_err());
     }
 
     #[test]
