@@ -234,6 +234,7 @@ fn ppo_throughput(
         advantages: (0..n).map(|_| rng.random_range(-1.0f32..1.0)).collect(),
         amp: None,
         amp_valid: Vec::new(),
+        reference: None,
     };
     let mut learner = Learner::new(cfg, ac, None);
     let t0 = Instant::now();

@@ -40,6 +40,8 @@ pub struct LearnConfig {
     pub l2c2: L2c2Config,
     /// AMP discriminator.
     pub amp: AmpConfig,
+    /// Behaviour cloning of the policy mean on the env's reference actions (PPO).
+    pub reference_actions: ReferenceActionConfig,
     /// Reward composition and weights.
     pub reward: RewardConfig,
     /// The off-policy learner (`algorithm = "off_policy"`).
@@ -155,6 +157,31 @@ pub struct L2c2Config {
     pub policy_coef: f32,
     /// Value coefficient λ_V = 0.1·λ_π.
     pub value_coef: f32,
+}
+
+/// Behaviour cloning toward the reference actions an env provides
+/// ([`crate::env::Observations::reference_actions`]) as an extra term of PPO's loss, as in
+/// demonstration-augmented policy gradients (Rajeswaran et al. 2018, "DAPG"): weight
+/// `w_i = weight · max(0, 1 − i / anneal_iterations)` at iteration `i` (constant when
+/// `anneal_iterations` is 0). Not in the paper or the release (weight 0 = off).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceActionConfig {
+    /// Loss weight (0 = off).
+    pub weight: f32,
+    /// Iterations over which the weight falls linearly to 0; 0 keeps it constant.
+    pub anneal_iterations: usize,
+}
+
+impl ReferenceActionConfig {
+    /// The weight at iteration `iteration`.
+    pub fn weight_at(&self, iteration: usize) -> f32 {
+        if self.anneal_iterations == 0 {
+            self.weight
+        } else {
+            self.weight * (1.0 - iteration as f32 / self.anneal_iterations as f32).max(0.0)
+        }
+    }
 }
 
 /// Who optimises the discriminator.
@@ -351,6 +378,7 @@ impl LearnConfig {
                 bootstrap: if paper { Bootstrap::TerminalObs } else { Bootstrap::CurrentValue },
             },
             l2c2: L2c2Config { enabled: true, policy_coef: 1.0 / 9.0, value_coef: 0.1 / 9.0 },
+            reference_actions: ReferenceActionConfig { weight: 0.0, anneal_iterations: 0 },
             amp: AmpConfig {
                 objective: if paper { DiscObjective::Bce } else { DiscObjective::LeastSquares },
                 grad_penalty: if paper { 1.0 } else { 0.5 },
@@ -454,6 +482,17 @@ impl LearnConfig {
                 "reward.dt_scaled_weights",
                 false,
                 "the release composition always scales weights by dt; use composition = \"paper\" for literal weights",
+            ));
+        }
+        let w = self.reference_actions.weight;
+        if !(w >= 0.0 && w.is_finite()) {
+            return Err(LearnError::config("reference_actions.weight", w, "expected a finite number ≥ 0"));
+        }
+        if w > 0.0 && self.algorithm == Algorithm::OffPolicy {
+            return Err(LearnError::config(
+                "reference_actions.weight",
+                w,
+                "behaviour cloning is a term of PPO's loss; expected 0 with algorithm = \"off_policy\"",
             ));
         }
         let a = &self.amp;

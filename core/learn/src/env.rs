@@ -137,6 +137,17 @@ pub struct TerminalObs {
     pub critic: Vec<f32>,
 }
 
+/// Per env, the action that follows the reference motion the env's episode re-enacts from the
+/// observed state on: what a behaviour-cloning term regresses the policy mean on
+/// (`learn.ppo.reference_action_coef`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ReferenceActions {
+    /// `N × action_dim`; rows of envs without a reference are zero.
+    pub actions: Matrix,
+    /// Per env: its episode follows a reference, so its row is a label.
+    pub present: Vec<bool>,
+}
+
 /// Observations of all environments.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Observations {
@@ -144,6 +155,11 @@ pub struct Observations {
     pub actor: Matrix,
     /// Critic observations, `N × critic_dim`.
     pub critic: Matrix,
+    /// The reference actions for these observations, `None` when the env has no reference
+    /// motion to follow. Not written to checkpoints: after a resume from a saved env state the
+    /// first step has no labels.
+    #[serde(default)]
+    pub reference_actions: Option<ReferenceActions>,
 }
 
 /// The result of one batched step.

@@ -226,6 +226,35 @@ fn value_and_smoothness_losses_match_finite_differences() {
     check("l2c2 / y mixed", &gb, &y64, |x| losses::smoothness_loss(&v64, x, 0.3).0);
 }
 
+/// The behaviour-cloning loss toward reference actions, with unlabelled rows that must pass no
+/// gradient; and its value against a hand computation.
+#[test]
+fn reference_action_loss_matches_finite_differences() {
+    let mut rng = ChaCha8Rng::seed_from_u64(13);
+    let (n, a) = (6, 3);
+    let mean = random(&mut rng, n * a, 2.0);
+    let reference = random(&mut rng, n * a, 2.0);
+    let present = [true, false, true, true, false, true];
+    let (_, g) = losses::reference_action_loss(&mean, &reference, &present, a, 0.7);
+    let r64 = to64(&reference);
+    check("reference action loss / mean", &g, &to64(&mean), |m| {
+        losses::reference_action_loss(m, &r64, &present, a, 0.7).0
+    });
+    for (row, on) in present.iter().enumerate() {
+        let zero = g[row * a..(row + 1) * a].iter().all(|v| *v == 0.0);
+        assert_eq!(zero, !on, "row {row}: gradient only on labelled rows");
+    }
+    // Two rows, one labelled: 0.5 · (1/2) · (1/2) · ((1 − 0)² + (3 − 1)²) = 0.625.
+    let (loss, _) = losses::reference_action_loss(
+        &[1.0f32, 3.0, 9.0, 9.0],
+        &[0.0, 1.0, 0.0, 0.0],
+        &[true, false],
+        2,
+        0.5,
+    );
+    assert!((loss - 0.625).abs() < 1e-9, "{loss}");
+}
+
 /// Both discriminator objectives w.r.t. expert and policy logits.
 #[test]
 fn disc_losses_match_finite_differences() {

@@ -42,8 +42,8 @@ mod gradcheck;
 
 pub use config::{LearnConfig, Profile};
 pub use env::{
-    EnvError, EnvSpec, EpisodeSummary, ExpertSource, ObsSchema, Observations, RewardGroup, RewardTerm,
-    StepOut, TerminalObs, VecEnv,
+    EnvError, EnvSpec, EpisodeSummary, ExpertSource, ObsSchema, Observations, ReferenceActions, RewardGroup,
+    RewardTerm, StepOut, TerminalObs, VecEnv,
 };
 pub use error::LearnError;
 pub use inference::InferencePolicy;

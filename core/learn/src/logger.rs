@@ -81,6 +81,13 @@ pub struct IterationLog {
     pub nonfinite_env_values: u64,
     /// Minibatch steps skipped for non-finite losses or gradients.
     pub skipped_steps: u64,
+    /// Behaviour-cloning weight of this iteration (`learn.reference_actions`; 0 when off).
+    pub reference_action_weight: f64,
+    /// Share of the rollout's samples that carried a reference action (0 when off).
+    pub reference_action_share: f64,
+    /// Mean squared difference between the policy mean and the reference actions over the
+    /// labelled samples, per action dimension (NaN when off or none carried one).
+    pub reference_action_mse: f64,
 }
 
 impl IterationLog {

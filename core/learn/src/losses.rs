@@ -187,6 +187,31 @@ pub enum DiscObjective {
     LeastSquares,
 }
 
+/// Behaviour-cloning loss of the policy mean μ (`n × A`, row-major) toward reference actions â:
+/// `coef · (1/n) Σ_i present_i · (1/A) Σ_j (μ_ij − â_ij)²`, summed over the rows that carry a
+/// label and averaged over all `n` rows of the minibatch (so its weight follows the share of
+/// labelled samples). Returns the loss and ∂loss/∂μ (zero on unlabelled rows).
+pub fn reference_action_loss<T: Real>(
+    mean: &[T],
+    reference: &[T],
+    present: &[bool],
+    action_dim: usize,
+    coef: f64,
+) -> (f64, Vec<T>) {
+    let n = present.len().max(1);
+    let scale = 2.0 * coef / (n * action_dim.max(1)) as f64;
+    let mut loss = 0.0f64;
+    let mut g = vec![T::of(0.0); mean.len()];
+    for row in (0..present.len()).filter(|&r| present[r]) {
+        for j in row * action_dim..(row + 1) * action_dim {
+            let d = mean[j] - reference[j];
+            loss += (d * d).f64();
+            g[j] = T::of(scale) * d;
+        }
+    }
+    (coef * loss / (n * action_dim.max(1)) as f64, g)
+}
+
 /// Discriminator objective over logits on reference (`expert`) and policy samples; returns the
 /// value and the gradients with respect to both logit vectors.
 pub fn disc_loss<T: Real>(objective: DiscObjective, expert: &[T], policy: &[T]) -> (f64, Vec<T>, Vec<T>) {

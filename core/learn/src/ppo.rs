@@ -11,7 +11,9 @@ use crate::discriminator::{DiscStats, Discriminator, ReplayBuffer};
 use crate::env::ExpertSource;
 use crate::error::LearnError;
 use crate::linalg::Matrix;
-use crate::losses::{PolicyLossInput, gaussian_kl, policy_loss, smoothness_loss, value_loss};
+use crate::losses::{
+    PolicyLossInput, gaussian_kl, policy_loss, reference_action_loss, smoothness_loss, value_loss,
+};
 use crate::mlp::Mlp;
 use crate::policy::{ActorCritic, MIN_STD};
 
@@ -44,6 +46,20 @@ pub struct RolloutBatch {
     pub amp: Option<Matrix>,
     /// Per sample: the window shows the policy's own behaviour ([`crate::env::StepOut::amp_valid`]).
     pub amp_valid: Vec<bool>,
+    /// Reference actions for behaviour cloning, when its weight is on in this iteration.
+    pub reference: Option<ReferenceLabels>,
+}
+
+/// The reference actions of a rollout ([`crate::env::Observations::reference_actions`]) and
+/// the behaviour-cloning weight of its iteration.
+#[derive(Clone, Debug, Default)]
+pub struct ReferenceLabels {
+    /// Per sample (`T·N × A`; zero rows where absent).
+    pub actions: Matrix,
+    /// Per sample: the row is a label.
+    pub present: Vec<bool>,
+    /// Loss weight ([`crate::config::ReferenceActionConfig::weight_at`]).
+    pub weight: f32,
 }
 
 impl RolloutBatch {
@@ -96,6 +112,10 @@ pub struct UpdateStats {
     pub skipped_steps: u64,
     /// Wall seconds spent on the discriminator (expert sampling, loss, penalty, its step).
     pub disc_seconds: f64,
+    /// Mean squared difference between the policy mean and the reference actions over the
+    /// labelled samples, per action dimension (NaN when behaviour cloning is off or no sample
+    /// carries a label).
+    pub reference_action_mse: f64,
 }
 
 /// Networks, optimizer states and learning rate: everything the update changes.
@@ -146,6 +166,7 @@ impl Learner {
         }
         let mut sum = UpdateStats::default();
         let mut steps = 0u64;
+        let mut mse = (0.0f64, 0u64);
         for _ in 0..cfg.ppo.epochs {
             let mut perm: Vec<usize> = (0..total).collect();
             for i in (1..total).rev() {
@@ -164,6 +185,9 @@ impl Learner {
                 sum.disc.add(&s.disc);
                 sum.skipped_steps += s.skipped_steps;
                 sum.disc_seconds += s.disc_seconds;
+                if s.reference_action_mse.is_finite() {
+                    mse = (mse.0 + s.reference_action_mse, mse.1 + 1);
+                }
             }
         }
         let k = steps.max(1) as f64;
@@ -186,6 +210,7 @@ impl Learner {
             disc: d,
             skipped_steps: sum.skipped_steps,
             disc_seconds: sum.disc_seconds,
+            reference_action_mse: if mse.1 > 0 { mse.0 / mse.1 as f64 } else { f64::NAN },
         })
     }
 
@@ -239,8 +264,24 @@ impl Learner {
             }
         }
         let mut d_mean = Matrix { rows: n, cols: na, data: pl.d_mean };
-        let mut stats =
-            UpdateStats { surrogate: pl.surrogate, entropy: pl.entropy, kl, ..Default::default() };
+        let mut stats = UpdateStats {
+            surrogate: pl.surrogate,
+            entropy: pl.entropy,
+            kl,
+            reference_action_mse: f64::NAN,
+            ..Default::default()
+        };
+        if let Some(labels) = &b.reference {
+            let present: Vec<bool> = idx.iter().map(|&i| labels.present[i]).collect();
+            let labelled = present.iter().filter(|p| **p).count();
+            if labelled > 0 {
+                let target = labels.actions.gather_rows(idx);
+                let coef = labels.weight as f64;
+                let (loss, g) = reference_action_loss(mean, &target.data, &present, na, coef);
+                d_mean.data.iter_mut().zip(&g).for_each(|(d, g)| *d += g);
+                stats.reference_action_mse = loss / coef * n as f64 / labelled as f64;
+            }
+        }
         let next_idx: Vec<usize> = idx.iter().map(|&i| i + b.num_envs).collect();
         if l2c2.enabled {
             let mixed = mix(&b.actor_obs, idx, &next_idx, &u);

@@ -331,7 +331,11 @@ impl Checkpoint {
             disc_head: r.adam("adam disc head", head)?,
         };
         let rng = r.rng("rng")?;
-        let obs = Observations { actor: r.matrix("obs actor")?, critic: r.matrix("obs critic")? };
+        let obs = Observations {
+            actor: r.matrix("obs actor")?,
+            critic: r.matrix("obs critic")?,
+            reference_actions: None,
+        };
         let actor_norm = read_norm(&mut r, "actor normalizer")?;
         let critic_norm = read_norm(&mut r, "critic normalizer")?;
         let replay = match r.u64("replay flag")? {

@@ -17,7 +17,7 @@ use crate::linalg::Matrix;
 use crate::logger::{IterationLog, IterationLogger, TimeSplit};
 use crate::normalizer::Normalizer;
 use crate::policy::ActorCritic;
-use crate::ppo::{Learner, RolloutBatch};
+use crate::ppo::{Learner, ReferenceLabels, RolloutBatch};
 use crate::reward::RewardComposer;
 
 /// Run state besides the networks: what a bit-exact resume needs.
@@ -243,6 +243,14 @@ impl<E: VecEnv> Runner<E> {
         let obs = env.reset(cfg.seed).map_err(env_err("VecEnv::reset"))?;
         let n = env.num_envs();
         check_obs(&obs, &spec, n, "VecEnv::reset")?;
+        let bc = cfg.reference_actions.weight;
+        if bc > 0.0 && obs.reference_actions.is_none() {
+            return Err(LearnError::config(
+                "reference_actions.weight",
+                bc,
+                "expected 0: the env provides no reference actions (its task follows no reference motion)",
+            ));
+        }
         let norm = |d: usize| cfg.networks.normalize_obs.then(|| Normalizer::new(d, 5.0));
         let replay = match (&spec.amp_obs, cfg.amp.replay_capacity) {
             (Some(amp), c) if c > 0 => Some(ReplayBuffer::new(c, amp.dim())),
@@ -396,6 +404,11 @@ impl<E: VecEnv> Runner<E> {
             grad_norm: update.grad_norm,
             nonfinite_env_values: stats.nonfinite,
             skipped_steps: update.skipped_steps,
+            reference_action_weight: batch.reference.as_ref().map_or(0.0, |l| l.weight as f64),
+            reference_action_share: batch.reference.as_ref().map_or(0.0, |l| {
+                l.present.iter().filter(|p| **p).count() as f64 / l.present.len().max(1) as f64
+            }),
+            reference_action_mse: update.reference_action_mse,
         })
     }
 
@@ -429,7 +442,17 @@ impl<E: VecEnv> Runner<E> {
             _ => None,
         };
         let mut amp_valid = vec![false; t_len * n];
+        let bc_weight = self.cfg.reference_actions.weight_at(self.state.iteration);
+        let mut labels = (bc_weight > 0.0).then(|| ReferenceLabels {
+            actions: Matrix::zeros(t_len * n, na),
+            present: vec![false; t_len * n],
+            weight: bc_weight,
+        });
         for t in 0..t_len {
+            if let (Some(l), Some(r)) = (&mut labels, &self.state.obs.reference_actions) {
+                copy_rows(&mut l.actions, t * n, &r.actions);
+                l.present[t * n..(t + 1) * n].copy_from_slice(&r.present);
+            }
             let tl = Instant::now();
             let (ao, co) = self.normalized(true);
             let s = self.learner.ac.sample(&ao, &mut self.state.rng)?;
@@ -529,6 +552,7 @@ impl<E: VecEnv> Runner<E> {
             advantages,
             amp,
             amp_valid,
+            reference: labels,
         };
         Ok((batch, st))
     }
@@ -611,9 +635,6 @@ pub(crate) fn check_step(spec: &EnvSpec, out: &mut StepOut, n: usize) -> Result<
     fix(&mut out.obs.actor);
     fix(&mut out.obs.critic);
     fix(&mut out.rewards);
-    if let Some(a) = &mut out.amp {
-        fix(a);
-    }
     if bad > 0 {
         tracing::warn!(bad, "non-finite values from the env replaced by 0");
     }
@@ -629,6 +650,16 @@ fn check_obs(obs: &Observations, spec: &EnvSpec, n: usize, what: &str) -> Result
             expected: format!("{n} rows"),
             got: format!("{} / {}", obs.actor.rows, obs.critic.rows),
         });
+    }
+    if let Some(r) = &obs.reference_actions {
+        r.actions.expect_cols(spec.action_dim, &format!("{what} reference actions"))?;
+        if r.actions.rows != n || r.present.len() != n {
+            return Err(LearnError::Shape {
+                what: format!("{what} reference actions / present flags"),
+                expected: format!("{n} rows each"),
+                got: format!("{} / {}", r.actions.rows, r.present.len()),
+            });
+        }
     }
     Ok(())
 }

@@ -23,9 +23,10 @@ pub use config::EnvConfig;
 pub use expert::MotionExpert;
 
 use crate::observe::{PROPRIO_DIM, proprio_schema};
-use crate::task::{NUM_JOINTS, TaskBuild, WeightedReward};
+use crate::task::{JointVec, NUM_JOINTS, TaskBuild, WeightedReward};
 use physhsi_learn::env::{
-    EnvError, EnvSpec, EpisodeSummary, ObsSchema, Observations, RewardTerm, StepOut, TerminalObs, VecEnv,
+    EnvError, EnvSpec, EpisodeSummary, ObsSchema, Observations, ReferenceActions, RewardTerm, StepOut,
+    TerminalObs, VecEnv,
 };
 use physhsi_learn::linalg::Matrix;
 use physhsi_sim::{DomainRandomization, G1Model, SimConfig, World};
@@ -113,15 +114,14 @@ impl TaskVecEnv {
         };
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
         let spec = make_spec(&build, &rewards, &cfg, &task_schema, dt, action_bounds(&model, &sim_cfg));
-        let reference = match rewards.iter().find(|w| w.term.reads_reference()) {
-            Some(w) => Some(build.motion.clone().ok_or_else(|| {
-                anyhow::anyhow!(
-                    "reward term `{}` tracks reference clips, but the task declares no reference motions",
-                    w.term.name()
-                )
-            })?),
-            None => None,
-        };
+        if let Some(w) = rewards.iter().find(|w| w.term.reads_reference())
+            && build.motion.is_none()
+        {
+            anyhow::bail!(
+                "reward term `{}` tracks reference clips, but the task declares no reference motions",
+                w.term.name()
+            );
+        }
         let shared = Shared {
             cfg,
             randomization,
@@ -132,7 +132,8 @@ impl TaskVecEnv {
             amp_layout: build.amp_layout,
             max_steps,
             task_info_dim: build.info_names.len(),
-            reference,
+            reference: build.motion.clone(),
+            dt,
         };
         Ok(Self {
             slots: Vec::new(),
@@ -345,9 +346,11 @@ impl VecEnv for TaskVecEnv {
             })
             .map_err(env_error)?;
         let (actor, critic): (Vec<_>, Vec<_>) = obs.into_iter().unzip();
+        let labels: Vec<Option<JointVec>> = self.slots.iter().map(|s| s.reference_action(shared)).collect();
         Ok(Observations {
             actor: rows(&actor, self.spec.actor_obs.dim()),
             critic: rows(&critic, self.spec.critic_obs.dim()),
+            reference_actions: self.reference_actions(labels),
         })
     }
 
@@ -403,6 +406,20 @@ impl VecEnv for TaskVecEnv {
 }
 
 impl TaskVecEnv {
+    /// The envs' reference actions as the learner takes them; `None` when the task has no
+    /// reference motions.
+    fn reference_actions(&self, labels: Vec<Option<JointVec>>) -> Option<ReferenceActions> {
+        self.shared.reference.as_ref()?;
+        let mut actions = Matrix::zeros(labels.len(), NUM_JOINTS);
+        let present = labels.iter().map(Option::is_some).collect();
+        for (i, a) in labels.iter().enumerate() {
+            if let Some(a) = a {
+                actions.row_mut(i).copy_from_slice(a);
+            }
+        }
+        Some(ReferenceActions { actions, present })
+    }
+
     fn assemble(&mut self, outs: Vec<SlotOutput>) -> StepOut {
         let n = outs.len();
         let terms = self.shared.rewards.len();
@@ -417,6 +434,7 @@ impl TaskVecEnv {
         let mut episodes = Vec::new();
         let mut actor = Vec::with_capacity(n);
         let mut critic = Vec::with_capacity(n);
+        let mut labels = Vec::with_capacity(n);
         self.last_ends.clear();
         for (i, o) in outs.into_iter().enumerate() {
             rewards.row_mut(i).copy_from_slice(&o.rewards);
@@ -454,11 +472,13 @@ impl TaskVecEnv {
             }
             actor.push(o.actor);
             critic.push(o.critic);
+            labels.push(o.reference_action);
         }
         StepOut {
             obs: Observations {
                 actor: rows(&actor, self.spec.actor_obs.dim()),
                 critic: rows(&critic, self.spec.critic_obs.dim()),
+                reference_actions: self.reference_actions(labels),
             },
             rewards,
             dones,

@@ -36,9 +36,11 @@ pub struct Shared {
     pub max_steps: u32,
     /// Number of info values the task writes.
     pub task_info_dim: usize,
-    /// The motion library episodes track ([`TaskEnv::tracked_clip`]), when a reward term reads
-    /// [`Snapshot::reference`].
+    /// The motion library episodes track ([`TaskEnv::tracked_clip`]); `None` when the task has
+    /// no reference motions.
     pub reference: Option<Arc<MotionLib>>,
+    /// Control step (s).
+    pub dt: f32,
 }
 
 /// What one slot produced in one step.
@@ -62,6 +64,8 @@ pub struct SlotOutput {
     pub actor: Vec<f32>,
     /// Critic observation, likewise.
     pub critic: Vec<f32>,
+    /// The reference action for that observation ([`Slot::reference_action`]).
+    pub reference_action: Option<JointVec>,
     /// Unweighted reward terms.
     pub rewards: Vec<f32>,
     /// Episode ended.
@@ -250,6 +254,7 @@ impl Slot {
             let (actor, critic) = self.reset(shared)?;
             out.actor = actor;
             out.critic = critic;
+            out.reference_action = self.reference_action(shared);
             out.other_s = t_other.elapsed().as_secs_f64();
             return Ok(out);
         }
@@ -301,6 +306,7 @@ impl Slot {
             out.actor = actor;
             out.critic = critic;
         }
+        out.reference_action = self.reference_action(shared);
         out.other_s = t_other.elapsed().as_secs_f64();
         Ok(out)
     }
@@ -329,6 +335,22 @@ impl Slot {
             _ => None,
         };
         Some(ReferenceTarget { q, pelvis })
+    }
+}
+
+impl Slot {
+    /// The action whose PD targets are the tracked clip's joints one control step after the
+    /// current state (its last frame once the clip has ended): what replaying the clip would
+    /// command from here. `None` when the episode follows no clip or the task has no motions.
+    pub fn reference_action(&self, shared: &Shared) -> Option<JointVec> {
+        let (lib, (clip, start)) = (shared.reference.as_ref()?, self.tracked?);
+        let time = (start + (self.step + 1) as f32 * shared.dt).min(lib.duration(clip));
+        let at = lib.state(clip, time, true);
+        let mut q = [0.0; NUM_JOINTS];
+        for (dst, src) in q.iter_mut().zip(&at.joint_pos) {
+            *dst = *src;
+        }
+        Some(self.world.action_for_targets(&q))
     }
 }
 

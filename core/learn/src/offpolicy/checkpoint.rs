@@ -204,7 +204,11 @@ impl OffPolicyCheckpoint {
         };
         let critic_steps = r.u64("critic steps")?;
         let rng = r.rng("rng")?;
-        let obs = Observations { actor: r.matrix("obs actor")?, critic: r.matrix("obs critic")? };
+        let obs = Observations {
+            actor: r.matrix("obs actor")?,
+            critic: r.matrix("obs critic")?,
+            reference_actions: None,
+        };
         let actor_norm = read_norm(&mut r, "actor normalizer")?;
         let critic_norm = read_norm(&mut r, "critic normalizer")?;
         let explore_std = r.f32s("exploration std")?;

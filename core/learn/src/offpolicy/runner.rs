@@ -367,6 +367,9 @@ impl<E: VecEnv> OffPolicyRunner<E> {
             q_mean: per(ls.q_mean, ls.critic_steps),
             nonfinite_env_values: nonfinite,
             skipped_steps: ls.skipped,
+            reference_action_weight: 0.0,
+            reference_action_share: 0.0,
+            reference_action_mse: f64::NAN,
         })
     }
 

@@ -7,7 +7,7 @@
 use physhsi_learn::config::{CriticKind, LearnConfig, Profile, StyleSchedule};
 use physhsi_learn::{
     EnvError, EnvSpec, EpisodeSummary, ExpertSource, InferencePolicy, Matrix, ObsSchema, Observations,
-    RewardGroup, RewardTerm, StepOut, TerminalObs, VecEnv,
+    ReferenceActions, RewardGroup, RewardTerm, StepOut, TerminalObs, VecEnv,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -58,6 +58,8 @@ pub struct PointReach {
     pub n: usize,
     pub asymmetric: bool,
     pub horizon: usize,
+    /// When set to `k`: even envs offer the reference action `k·(g − p)`, odd envs none.
+    pub reference_gain: Option<f32>,
     pos: Vec<[f32; 2]>,
     goal: Vec<[f32; 2]>,
     t: Vec<usize>,
@@ -93,6 +95,7 @@ impl PointReach {
             n,
             asymmetric,
             horizon: 25,
+            reference_gain: None,
             pos: vec![[0.0; 2]; n],
             goal: vec![[0.0; 2]; n],
             t: vec![0; n],
@@ -118,7 +121,16 @@ impl PointReach {
             actor.row_mut(e).copy_from_slice(&c[..ad]);
             critic.row_mut(e).copy_from_slice(&c);
         }
-        Observations { actor, critic }
+        let reference_actions = self.reference_gain.map(|k| {
+            let mut actions = Matrix::zeros(self.n, 2);
+            let present: Vec<bool> = (0..self.n).map(|e| e % 2 == 0).collect();
+            for e in (0..self.n).filter(|e| present[*e]) {
+                let c = self.critic_row(e);
+                actions.row_mut(e).copy_from_slice(&[k * c[0], k * c[1]]);
+            }
+            ReferenceActions { actions, present }
+        });
+        Observations { actor, critic, reference_actions }
     }
 }
 
@@ -286,7 +298,7 @@ impl Circle {
         for e in 0..self.n {
             m.row_mut(e).copy_from_slice(&self.frame(e));
         }
-        Observations { actor: m.clone(), critic: m }
+        Observations { actor: m.clone(), critic: m, reference_actions: None }
     }
 }
 

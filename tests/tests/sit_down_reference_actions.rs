@@ -1,0 +1,84 @@
+//! The reference actions sit_down's env offers the learner (behaviour cloning,
+//! `learn.reference_actions`): an episode that re-enacts a sitDown clip gets, with every
+//! observation, the action whose PD targets are the clip's next frame, so commanding them
+//! replays the clip; episodes with a random chair follow no clip and offer none.
+
+use physhsi_core::Profile;
+use physhsi_core::config::parse_set;
+use physhsi_core::learn::env::{Observations, VecEnv};
+use physhsi_core::learn::linalg::Matrix;
+use physhsi_core::rewards::TRACKING_TERM;
+use physhsi_core::run::{RunSettings, build_task};
+use physhsi_task_sit_down::SitDown;
+
+const ENVS: usize = 8;
+
+fn env(assets: &physhsi_assets::Assets, extra: &[&str]) -> physhsi_core::env::TaskVecEnv {
+    let mut sets = vec![
+        "env.num_envs=8",
+        "env.threads=1",
+        "env.reset.default_root_velocity=0.0",
+        "env.reset.reference_root_velocity=0.0",
+        "env.reset.joint_noise=0.0",
+        "rewards.tracking.weight=1.0",
+    ];
+    sets.extend_from_slice(extra);
+    let sets: Vec<_> = sets.iter().map(|s| parse_set(s).unwrap()).collect();
+    let mut settings = RunSettings::build(&SitDown, Profile::Paper, None, &sets).unwrap();
+    build_task(&SitDown, &mut settings, assets).unwrap().env
+}
+
+/// Mean tracking term over `steps` control steps from sitDown reference starts, commanding
+/// the offered reference actions (`replay`) or zero actions.
+fn mean_tracking(assets: &physhsi_assets::Assets, replay: bool, steps: usize) -> f32 {
+    let sit_clips =
+        ["task.rsi.reference_probability=1.0", "task.rsi.loco_weight=0.0", "task.rsi.sit_weight=1.0"];
+    let mut env = env(assets, &sit_clips);
+    let column = env.spec().reward_terms.iter().position(|t| t.name == TRACKING_TERM).unwrap();
+    let mut obs = env.reset(5).unwrap();
+    let mut sum = 0.0;
+    for _ in 0..steps {
+        let labels = obs.reference_actions.as_ref().expect("sit_down has reference motions");
+        assert!(labels.present.iter().all(|p| *p), "every reference start re-enacts a clip");
+        let actions = if replay { labels.actions.clone() } else { Matrix::zeros(ENVS, labels.actions.cols) };
+        let out = env.step(&actions).unwrap();
+        sum += (0..ENVS).map(|i| out.rewards.row(i)[column]).sum::<f32>();
+        obs = out.obs;
+    }
+    sum / (steps * ENVS) as f32
+}
+
+#[test]
+fn commanding_the_reference_actions_replays_the_clip() {
+    let Some(assets) = physhsi_assets::for_test("commanding_the_reference_actions_replays_the_clip") else {
+        return;
+    };
+    // 1.5 s. Measured: replay 0.79, zero actions 0.18 (the robot sinks toward the default
+    // standing pose, away from the clip's). Mutations measured: labels in joint units instead
+    // of action units 0.23, labels taken 10 frames (0.2 s) ahead 0.67.
+    let replay = mean_tracking(&assets, true, 75);
+    let zero = mean_tracking(&assets, false, 75);
+    println!("mean tracking term over 1.5 s: replay {replay:.3}, zero actions {zero:.3}");
+    assert!(replay > 0.72, "replaying the offered actions should follow the clip: {replay}");
+    assert!(replay > zero + 0.4, "replay {replay} vs zero actions {zero}");
+}
+
+#[test]
+fn random_chairs_offer_no_reference_actions() {
+    let Some(assets) = physhsi_assets::for_test("random_chairs_offer_no_reference_actions") else {
+        return;
+    };
+    let mut env = env(&assets, &["task.rsi.reference_probability=0.0", "task.scene.mode=full"]);
+    let obs: Observations = env.reset(5).unwrap();
+    let labels = obs.reference_actions.expect("the task has reference motions");
+    assert!(labels.present.iter().all(|p| !p), "{:?}", labels.present);
+    assert!(labels.actions.data.iter().all(|v| *v == 0.0));
+    // Default starts placed as a clip starts re-enact that clip.
+    let mut env = env_in_distribution(&assets);
+    let labels = env.reset(5).unwrap().reference_actions.unwrap();
+    assert!(labels.present.iter().all(|p| *p), "{:?}", labels.present);
+}
+
+fn env_in_distribution(assets: &physhsi_assets::Assets) -> physhsi_core::env::TaskVecEnv {
+    env(assets, &["task.rsi.reference_probability=0.0", "task.scene.mode=in_distribution"])
+}
