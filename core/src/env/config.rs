@@ -26,8 +26,8 @@ pub struct EnvConfig {
     pub proprio: ProprioConfig,
     /// Initial-state randomization.
     pub reset: ResetConfig,
-    /// Ends an episode that follows a reference clip (when a reward term reads it,
-    /// `[rewards.tracking]`) once the pelvis is farther than this (m) from the clip's, reason
+    /// Ends an episode that follows a reference clip ([`crate::task::TaskEnv::tracked_clip`])
+    /// once the pelvis is farther than this (m) from the clip's, reason
     /// `tracking_lost` (DeepMimic's early termination); 0 (the default, the paper) never does.
     pub reference_max_pelvis_error: f32,
 }

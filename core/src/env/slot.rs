@@ -11,7 +11,7 @@ use crate::task::{
 };
 use physhsi_math::{heading, heading_quat};
 use physhsi_motion::features::AmpLayout;
-use physhsi_motion::library::MotionLib;
+use physhsi_motion::library::{MotionLib, MotionState};
 use physhsi_sim::{DomainRandomization, World};
 use rand_chacha::ChaCha8Rng;
 use std::sync::Arc;
@@ -314,15 +314,9 @@ impl Slot {
     /// Where the tracked clip is as many control steps after the episode's start as the episode
     /// has run (its last frame once it has ended), its pelvis placed relative to the task's
     /// object ([`TaskEnv::amp_object`]) as the clip has it relative to its own; `None` when
-    /// nothing reads it or the episode follows no clip.
+    /// the task has no reference motions or the episode follows no clip.
     fn reference_target(&self, s: &Snapshot, shared: &Shared) -> Option<ReferenceTarget> {
-        let (lib, (clip, start)) = (shared.reference.as_ref()?, self.tracked?);
-        let time = (start + self.step as f32 * s.dt).min(lib.duration(clip));
-        let at = lib.state(clip, time, true);
-        let mut q = [0.0; NUM_JOINTS];
-        for (dst, src) in q.iter_mut().zip(&at.joint_pos) {
-            *dst = *src;
-        }
+        let (at, q) = self.tracked_state(shared, 0)?;
         let pelvis = match (at.object, self.task.amp_object(s)) {
             (Some(clip_object), Some(object)) => {
                 let offset =
@@ -336,21 +330,26 @@ impl Slot {
         };
         Some(ReferenceTarget { q, pelvis })
     }
-}
 
-impl Slot {
     /// The action whose PD targets are the tracked clip's joints one control step after the
     /// current state (its last frame once the clip has ended): what replaying the clip would
     /// command from here. `None` when the episode follows no clip or the task has no motions.
     pub fn reference_action(&self, shared: &Shared) -> Option<JointVec> {
+        let (_, q) = self.tracked_state(shared, 1)?;
+        Some(self.world.action_for_targets(&q))
+    }
+
+    /// The tracked clip's state and joints `steps_ahead` control steps after the episode's
+    /// current step (clamped to the clip's end).
+    fn tracked_state(&self, shared: &Shared, steps_ahead: u32) -> Option<(MotionState, JointVec)> {
         let (lib, (clip, start)) = (shared.reference.as_ref()?, self.tracked?);
-        let time = (start + (self.step + 1) as f32 * shared.dt).min(lib.duration(clip));
+        let time = (start + (self.step + steps_ahead) as f32 * shared.dt).min(lib.duration(clip));
         let at = lib.state(clip, time, true);
         let mut q = [0.0; NUM_JOINTS];
         for (dst, src) in q.iter_mut().zip(&at.joint_pos) {
             *dst = *src;
         }
-        Some(self.world.action_for_targets(&q))
+        Some((at, q))
     }
 }
 

@@ -244,8 +244,8 @@ pub struct Snapshot {
     pub contacts: ContactForces,
     /// Scene objects, in the order the task created them.
     pub objects: Vec<ObjectSnapshot>,
-    /// The reference the episode tracks at this instant, when a reward term reads it and the
-    /// episode re-enacts a clip.
+    /// The reference the episode tracks at this instant, when the task has reference motions
+    /// and the episode re-enacts a clip ([`crate::task::TaskEnv::tracked_clip`]).
     pub reference: Option<ReferenceTarget>,
 }
 
