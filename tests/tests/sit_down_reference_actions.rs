@@ -3,29 +3,15 @@
 //! observation, the action whose PD targets are the clip's next frame, so commanding them
 //! replays the clip; episodes with a random chair follow no clip and offer none.
 
-use physhsi_core::Profile;
-use physhsi_core::config::parse_set;
 use physhsi_core::learn::env::{Observations, VecEnv};
 use physhsi_core::learn::linalg::Matrix;
 use physhsi_core::rewards::TRACKING_TERM;
-use physhsi_core::run::{RunSettings, build_task};
-use physhsi_task_sit_down::SitDown;
+use physhsi_tests::{STILL_ENVS, still_sit_down_env};
 
-const ENVS: usize = 8;
+const ENVS: usize = STILL_ENVS;
 
 fn env(assets: &physhsi_assets::Assets, extra: &[&str]) -> physhsi_core::env::TaskVecEnv {
-    let mut sets = vec![
-        "env.num_envs=8",
-        "env.threads=1",
-        "env.reset.default_root_velocity=0.0",
-        "env.reset.reference_root_velocity=0.0",
-        "env.reset.joint_noise=0.0",
-        "rewards.tracking.weight=1.0",
-    ];
-    sets.extend_from_slice(extra);
-    let sets: Vec<_> = sets.iter().map(|s| parse_set(s).unwrap()).collect();
-    let mut settings = RunSettings::build(&SitDown, Profile::Paper, None, &sets).unwrap();
-    build_task(&SitDown, &mut settings, assets).unwrap().env
+    still_sit_down_env(assets, &[&["rewards.tracking.weight=1.0"][..], extra].concat())
 }
 
 /// Mean tracking term over `steps` control steps from sitDown reference starts, commanding

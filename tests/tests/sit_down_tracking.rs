@@ -9,23 +9,14 @@ use physhsi_core::config::parse_set;
 use physhsi_core::learn::env::{StepOut, VecEnv};
 use physhsi_core::learn::linalg::Matrix;
 use physhsi_core::rewards::TRACKING_TERM;
-use physhsi_core::run::{RunSettings, build_task};
+use physhsi_core::run::RunSettings;
 use physhsi_task_sit_down::SitDown;
+use physhsi_tests::still_sit_down_env;
 
 /// The tracking term column and the step output of 8 envs after one control step with zero
 /// actions, from noise-free starts; the column is `None` when the env declares no such term.
 fn one_step(assets: &physhsi_assets::Assets, extra: &[&str]) -> (Option<usize>, StepOut) {
-    let mut sets = vec![
-        "env.num_envs=8",
-        "env.threads=1",
-        "env.reset.default_root_velocity=0.0",
-        "env.reset.reference_root_velocity=0.0",
-        "env.reset.joint_noise=0.0",
-    ];
-    sets.extend_from_slice(extra);
-    let sets: Vec<_> = sets.iter().map(|s| parse_set(s).unwrap()).collect();
-    let mut settings = RunSettings::build(&SitDown, Profile::Paper, None, &sets).unwrap();
-    let mut env = build_task(&SitDown, &mut settings, assets).unwrap().env;
+    let mut env = still_sit_down_env(assets, extra);
     let column = env.spec().reward_terms.iter().position(|t| t.name == TRACKING_TERM);
     env.reset(3).unwrap();
     let out = env.step(&Matrix::zeros(8, env.spec().action_dim)).unwrap();
