@@ -6,7 +6,7 @@
 use physhsi_core::learn::env::{Observations, VecEnv};
 use physhsi_core::learn::linalg::Matrix;
 use physhsi_core::rewards::TRACKING_TERM;
-use physhsi_tests::{STILL_ENVS, still_sit_down_env};
+use physhsi_tests::{STILL_ENVS, sit_down_env, still_sit_down_env};
 
 const ENVS: usize = STILL_ENVS;
 
@@ -67,4 +67,50 @@ fn random_chairs_offer_no_reference_actions() {
 
 fn env_in_distribution(assets: &physhsi_assets::Assets) -> physhsi_core::env::TaskVecEnv {
     env(assets, &["task.rsi.reference_probability=0.0", "task.scene.mode=in_distribution"])
+}
+
+/// How episodes started by `extra` end when every env commands its offered reference actions
+/// (open-loop replay of the clips, with the paper's noise and randomization), over at most
+/// 600 control steps: successes, ended episodes and their end reasons.
+fn replay_outcomes(assets: &physhsi_assets::Assets, extra: &[&str]) -> (usize, usize, Vec<String>) {
+    let mut env = sit_down_env(assets, &[&["env.num_envs=64", "env.threads=2"][..], extra].concat());
+    let mut obs = env.reset(11).unwrap();
+    let mut ended = [false; 64];
+    let (mut successes, mut reasons) = (0, Vec::new());
+    for _ in 0..600 {
+        let out = env.step(&obs.reference_actions.as_ref().unwrap().actions).unwrap();
+        for ep in out.episodes.iter().filter(|ep| !std::mem::replace(&mut ended[ep.env], true)) {
+            successes += usize::from(ep.success == Some(true));
+            reasons.push(ep.reason.clone());
+        }
+        obs = out.obs;
+        if ended.iter().all(|e| *e) {
+            break;
+        }
+    }
+    (successes, reasons.len(), reasons)
+}
+
+/// Replaying the clips open-loop does not sit: the labels are a trajectory in time, not a
+/// feedback law (the numbers `docs/learning.md` and `BENCHMARKS.md` quote). Measured: from
+/// in-distribution default starts all 64 episodes tilt over (0.86 s on average); from sitDown
+/// clip states 36 of the 37 episodes that end within 12 s tilt. Ignored: ≈ 30 s in release,
+/// minutes in the dev profile.
+#[test]
+#[ignore = "slow: cargo test --release -p physhsi-tests --test sit_down_reference_actions -- --ignored"]
+fn replaying_the_clips_open_loop_does_not_sit() {
+    let Some(assets) = physhsi_assets::for_test("replaying_the_clips_open_loop_does_not_sit") else {
+        return;
+    };
+    let (successes, ended, reasons) =
+        replay_outcomes(&assets, &["task.rsi.reference_probability=0.0", "task.scene.mode=in_distribution"]);
+    println!("in-distribution default starts: {successes} successes, {ended} ended, {reasons:?}");
+    assert_eq!((successes, ended), (0, 64));
+    assert!(reasons.iter().all(|r| r == "tilt"), "{reasons:?}");
+    let sit_clips =
+        ["task.rsi.reference_probability=1.0", "task.rsi.loco_weight=0.0", "task.rsi.sit_weight=1.0"];
+    let (successes, ended, reasons) = replay_outcomes(&assets, &sit_clips);
+    let tilted = reasons.iter().filter(|r| *r == "tilt").count();
+    println!("sitDown clip states: {successes} successes, {ended} ended, {tilted} by tilt");
+    assert!(successes <= 2 && tilted * 10 >= ended * 9, "{successes} {ended} {reasons:?}");
 }
