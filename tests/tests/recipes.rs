@@ -1,0 +1,52 @@
+//! The training recipes in the repository stay runnable: every `models/<task>/train.toml` and
+//! every `docs/results/recipes/<task>_*.toml` layers onto its task's defaults without an
+//! unknown or mistyped key, its learner settings pass validation, and its task builds the env.
+//! A renamed or removed config key fails here instead of in a user's run.
+
+use physhsi_core::Profile;
+use physhsi_core::config::parse_set;
+use physhsi_core::run::{RunSettings, build_task};
+use physhsi_core::task::registered_tasks;
+use std::path::{Path, PathBuf};
+
+// Links the task crates so that they register themselves.
+use physhsi_task_sit_down as _;
+
+/// Every recipe file and the name of the task it is for.
+fn recipes(root: &Path) -> Vec<(String, PathBuf)> {
+    let mut out = Vec::new();
+    for entry in std::fs::read_dir(root.join("models")).unwrap().flatten() {
+        let file = entry.path().join("train.toml");
+        if file.is_file() {
+            out.push((entry.file_name().to_string_lossy().into_owned(), file));
+        }
+    }
+    let tasks: Vec<&str> = registered_tasks().iter().map(|t| t.name).collect();
+    for entry in std::fs::read_dir(root.join("docs/results/recipes")).unwrap().flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let task = tasks.iter().find(|t| name.starts_with(&format!("{t}_"))).unwrap_or_else(|| {
+            panic!("docs/results/recipes/{name}: its name must start with a registered task ({tasks:?})")
+        });
+        out.push((task.to_string(), entry.path()));
+    }
+    out.sort();
+    out
+}
+
+#[test]
+fn every_recipe_builds_its_task() {
+    let Some(assets) = physhsi_assets::for_test("every_recipe_builds_its_task") else { return };
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
+    let recipes = recipes(root);
+    assert!(recipes.len() >= 3, "the shipped recipe and the two stage recipes: {recipes:?}");
+    let one_env = [parse_set("env.num_envs=1").unwrap()];
+    for (task, file) in recipes {
+        let registration = registered_tasks().into_iter().find(|t| t.name == task).unwrap();
+        let task = (registration.make)();
+        let mut settings = RunSettings::build(task.as_ref(), Profile::Paper, Some(&file), &one_env)
+            .unwrap_or_else(|e| panic!("{e}")); // the error names the file
+        settings.learn.validate().unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+        build_task(task.as_ref(), &mut settings, &assets)
+            .unwrap_or_else(|e| panic!("{}: {e:#}", file.display()));
+    }
+}
