@@ -1,7 +1,8 @@
 //! The reference actions sit_down's env offers the learner (behaviour cloning,
 //! `learn.reference_actions`): an episode that re-enacts a sitDown clip gets, with every
 //! observation, the action whose PD targets are the clip's next frame, so commanding them
-//! replays the clip; episodes with a random chair follow no clip and offer none.
+//! replays the clip; episodes with a random chair follow no clip and offer none. The env offers
+//! them only when the learner's cloning weight is on.
 
 use physhsi_core::learn::env::{Observations, VecEnv};
 use physhsi_core::learn::linalg::Matrix;
@@ -11,7 +12,8 @@ use physhsi_tests::{STILL_ENVS, sit_down_env, still_sit_down_env};
 const ENVS: usize = STILL_ENVS;
 
 fn env(assets: &physhsi_assets::Assets, extra: &[&str]) -> physhsi_core::env::TaskVecEnv {
-    still_sit_down_env(assets, &[&["rewards.tracking.weight=1.0"][..], extra].concat())
+    let on = ["rewards.tracking.weight=1.0", "learn.reference_actions.weight=1.0"];
+    still_sit_down_env(assets, &[&on[..], extra].concat())
 }
 
 /// Mean tracking term over `steps` control steps from sitDown reference starts, commanding
@@ -63,6 +65,12 @@ fn random_chairs_offer_no_reference_actions() {
     let mut env = env_in_distribution(&assets);
     let labels = env.reset(5).unwrap().reference_actions.unwrap();
     assert!(labels.present.iter().all(|p| *p), "{:?}", labels.present);
+    // Only a learner that clones asks for them: the same scenes without the weight offer none.
+    let mut plain = still_sit_down_env(
+        &assets,
+        &["task.rsi.reference_probability=0.0", "task.scene.mode=in_distribution"],
+    );
+    assert!(plain.reset(5).unwrap().reference_actions.is_none());
 }
 
 fn env_in_distribution(assets: &physhsi_assets::Assets) -> physhsi_core::env::TaskVecEnv {
@@ -73,7 +81,8 @@ fn env_in_distribution(assets: &physhsi_assets::Assets) -> physhsi_core::env::Ta
 /// (open-loop replay of the clips, with the paper's noise and randomization), over at most
 /// 600 control steps: successes, ended episodes and their end reasons.
 fn replay_outcomes(assets: &physhsi_assets::Assets, extra: &[&str]) -> (usize, usize, Vec<String>) {
-    let mut env = sit_down_env(assets, &[&["env.num_envs=64", "env.threads=2"][..], extra].concat());
+    let base = ["env.num_envs=64", "env.threads=2", "learn.reference_actions.weight=1.0"];
+    let mut env = sit_down_env(assets, &[&base[..], extra].concat());
     let mut obs = env.reset(11).unwrap();
     let mut ended = [false; 64];
     let (mut successes, mut reasons) = (0, Vec::new());

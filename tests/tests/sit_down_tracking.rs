@@ -77,6 +77,9 @@ fn losing_the_clip_ends_the_episode() {
     let (_, out) = one_step(&assets, &[&strict[..], &sit_clips[..]].concat());
     let reasons: Vec<&str> = out.episodes.iter().map(|e| e.reason.as_str()).collect();
     assert_eq!(reasons, vec!["tracking_lost"; 8]);
+    // The limit reads the clip by itself: without the tracking reward term it still ends them.
+    let (_, out) = one_step(&assets, &[&strict[1..], &sit_clips[..]].concat());
+    assert_eq!(out.episodes.iter().filter(|e| e.reason == "tracking_lost").count(), 8);
     let (_, out) = one_step(
         &assets,
         &[&strict[..], &["task.rsi.reference_probability=0.0", "task.scene.mode=full"]].concat(),

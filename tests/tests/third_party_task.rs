@@ -98,3 +98,29 @@ fn the_fixture_task_trains_and_writes_a_checkpoint() {
             .ends_with(".ckpt"))
     );
 }
+
+/// A task without reference motions refuses, by key, what only motions can give: the tracking
+/// early termination and the behaviour-cloning labels.
+#[test]
+fn settings_that_need_reference_motions_are_refused_for_a_task_without_them() {
+    use physhsi_core::config::parse_set;
+    use physhsi_core::run::{RunSettings, build_task};
+    use physhsi_fixture_task::FixtureStand;
+    let Some(assets) = physhsi_assets::for_test("settings_that_need_reference_motions_are_refused") else {
+        return;
+    };
+    let build = |set: &str| {
+        let sets = [parse_set("env.num_envs=1").unwrap(), parse_set(set).unwrap()];
+        let mut settings =
+            RunSettings::build(&FixtureStand, physhsi_core::Profile::Paper, None, &sets).unwrap();
+        build_task(&FixtureStand, &mut settings, &assets).map(|_| ()).map_err(|e| format!("{e:#}"))
+    };
+    let err = build("env.reference_max_pelvis_error=0.5").unwrap_err();
+    assert!(
+        err.contains("env.reference_max_pelvis_error = 0.5") && err.contains("no reference motions"),
+        "{err}"
+    );
+    let err = build("learn.reference_actions.weight=1.0").unwrap_err();
+    assert!(err.contains("learn.reference_actions.weight") && err.contains("no reference motions"), "{err}");
+    build("env.reference_max_pelvis_error=0.0").unwrap();
+}

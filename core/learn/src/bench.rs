@@ -235,6 +235,7 @@ fn ppo_throughput(
         amp: None,
         amp_valid: Vec::new(),
         reference: None,
+        reference_weight: 0.0,
     };
     let mut learner = Learner::new(cfg, ac, None);
     let t0 = Instant::now();

@@ -8,7 +8,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::adam::{Adam, clip_grad_norm};
 use crate::config::{DiscOptimizer, LearnConfig, LrSchedule};
 use crate::discriminator::{DiscStats, Discriminator, ReplayBuffer};
-use crate::env::ExpertSource;
+use crate::env::{ExpertSource, ReferenceActions};
 use crate::error::LearnError;
 use crate::linalg::Matrix;
 use crate::losses::{
@@ -46,20 +46,12 @@ pub struct RolloutBatch {
     pub amp: Option<Matrix>,
     /// Per sample: the window shows the policy's own behaviour ([`crate::env::StepOut::amp_valid`]).
     pub amp_valid: Vec<bool>,
-    /// Reference actions for behaviour cloning, when its weight is on in this iteration.
-    pub reference: Option<ReferenceLabels>,
-}
-
-/// The reference actions of a rollout ([`crate::env::Observations::reference_actions`]) and
-/// the behaviour-cloning weight of its iteration.
-#[derive(Clone, Debug, Default)]
-pub struct ReferenceLabels {
-    /// Per sample (`T·N × A`; zero rows where absent).
-    pub actions: Matrix,
-    /// Per sample: the row is a label.
-    pub present: Vec<bool>,
-    /// Loss weight ([`crate::config::ReferenceActionConfig::weight_at`]).
-    pub weight: f32,
+    /// Reference actions per sample (`T·N` rows, [`crate::env::Observations::reference_actions`])
+    /// for behaviour cloning, when its weight is on in this iteration.
+    pub reference: Option<ReferenceActions>,
+    /// The behaviour-cloning weight of this iteration
+    /// ([`crate::config::ReferenceActionConfig::weight_at`]).
+    pub reference_weight: f32,
 }
 
 impl RolloutBatch {
@@ -276,7 +268,7 @@ impl Learner {
             let labelled = present.iter().filter(|p| **p).count();
             if labelled > 0 {
                 let target = labels.actions.gather_rows(idx);
-                let coef = labels.weight as f64;
+                let coef = b.reference_weight as f64;
                 let (loss, g) = reference_action_loss(mean, &target.data, &present, na, coef);
                 d_mean.data.iter_mut().zip(&g).for_each(|(d, g)| *d += g);
                 stats.reference_action_mse = loss / coef * n as f64 / labelled as f64;

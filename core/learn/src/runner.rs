@@ -10,14 +10,14 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::config::{Bootstrap, LearnConfig};
 use crate::discriminator::{Discriminator, ReplayBuffer};
-use crate::env::{EnvSpec, EpisodeSummary, ExpertSource, Observations, StepOut, VecEnv};
+use crate::env::{EnvSpec, EpisodeSummary, ExpertSource, Observations, ReferenceActions, StepOut, VecEnv};
 use crate::error::LearnError;
 use crate::gae::{gae, normalize};
 use crate::linalg::Matrix;
 use crate::logger::{IterationLog, IterationLogger, TimeSplit};
 use crate::normalizer::Normalizer;
 use crate::policy::ActorCritic;
-use crate::ppo::{Learner, ReferenceLabels, RolloutBatch};
+use crate::ppo::{Learner, RolloutBatch};
 use crate::reward::RewardComposer;
 
 /// Run state besides the networks: what a bit-exact resume needs.
@@ -404,7 +404,7 @@ impl<E: VecEnv> Runner<E> {
             grad_norm: update.grad_norm,
             nonfinite_env_values: stats.nonfinite,
             skipped_steps: update.skipped_steps,
-            reference_action_weight: batch.reference.as_ref().map_or(0.0, |l| l.weight as f64),
+            reference_action_weight: batch.reference_weight as f64,
             reference_action_share: batch.reference.as_ref().map_or(0.0, |l| {
                 l.present.iter().filter(|p| **p).count() as f64 / l.present.len().max(1) as f64
             }),
@@ -443,10 +443,9 @@ impl<E: VecEnv> Runner<E> {
         };
         let mut amp_valid = vec![false; t_len * n];
         let bc_weight = self.cfg.reference_actions.weight_at(self.state.iteration);
-        let mut labels = (bc_weight > 0.0).then(|| ReferenceLabels {
+        let mut labels = (bc_weight > 0.0).then(|| ReferenceActions {
             actions: Matrix::zeros(t_len * n, na),
             present: vec![false; t_len * n],
-            weight: bc_weight,
         });
         for t in 0..t_len {
             if let (Some(l), Some(r)) = (&mut labels, &self.state.obs.reference_actions) {
@@ -553,6 +552,7 @@ impl<E: VecEnv> Runner<E> {
             amp,
             amp_valid,
             reference: labels,
+            reference_weight: bc_weight,
         };
         Ok((batch, st))
     }

@@ -29,6 +29,7 @@ pub struct EnvConfig {
     /// Ends an episode that follows a reference clip ([`crate::task::TaskEnv::tracked_clip`])
     /// once the pelvis is farther than this (m) from the clip's, reason
     /// `tracking_lost` (DeepMimic's early termination); 0 (the default, the paper) never does.
+    /// A task without reference motions refuses any other value.
     pub reference_max_pelvis_error: f32,
 }
 

@@ -114,14 +114,21 @@ impl TaskVecEnv {
         };
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
         let spec = make_spec(&build, &rewards, &cfg, &task_schema, dt, action_bounds(&model, &sim_cfg));
-        if let Some(w) = rewards.iter().find(|w| w.term.reads_reference())
-            && build.motion.is_none()
-        {
-            anyhow::bail!(
-                "reward term `{}` tracks reference clips, but the task declares no reference motions",
-                w.term.name()
+        let reader = rewards.iter().find(|w| w.term.reads_reference());
+        if build.motion.is_none() {
+            if let Some(w) = reader {
+                anyhow::bail!(
+                    "reward term `{}` tracks reference clips, but the task declares no reference motions",
+                    w.term.name()
+                );
+            }
+            anyhow::ensure!(
+                cfg.reference_max_pelvis_error == 0.0,
+                "env.reference_max_pelvis_error = {}: ends episodes that stray from their reference clip, but the task declares no reference motions (expected 0)",
+                cfg.reference_max_pelvis_error
             );
         }
+        let tracks_reference = reader.is_some() || cfg.reference_max_pelvis_error > 0.0;
         let shared = Shared {
             cfg,
             randomization,
@@ -133,6 +140,8 @@ impl TaskVecEnv {
             max_steps,
             task_info_dim: build.info_names.len(),
             reference: build.motion.clone(),
+            tracks_reference,
+            offers_reference_actions: false,
             dt,
         };
         Ok(Self {
@@ -148,6 +157,18 @@ impl TaskVecEnv {
             recording: None,
             step_seconds: (0.0, 0.0),
         })
+    }
+
+    /// From now on every observation comes with the reference actions of the envs whose
+    /// episode re-enacts a clip ([`Observations::reference_actions`], for behaviour cloning);
+    /// an error when the task has no reference motions.
+    pub fn offer_reference_actions(&mut self) -> anyhow::Result<()> {
+        anyhow::ensure!(
+            self.shared.reference.is_some(),
+            "reference actions were asked for (learn.reference_actions.weight > 0), but the task declares no reference motions"
+        );
+        self.shared.offers_reference_actions = true;
+        Ok(())
     }
 
     /// Records the first `envs` environments for the next `steps` control steps into `recorder`:
@@ -406,10 +427,12 @@ impl VecEnv for TaskVecEnv {
 }
 
 impl TaskVecEnv {
-    /// The envs' reference actions as the learner takes them; `None` when the task has no
-    /// reference motions.
+    /// The envs' reference actions as the learner takes them; `None` unless
+    /// [`TaskVecEnv::offer_reference_actions`] was called.
     fn reference_actions(&self, labels: Vec<Option<JointVec>>) -> Option<ReferenceActions> {
-        self.shared.reference.as_ref()?;
+        if !self.shared.offers_reference_actions {
+            return None;
+        }
         let mut actions = Matrix::zeros(labels.len(), NUM_JOINTS);
         let present = labels.iter().map(Option::is_some).collect();
         for (i, a) in labels.iter().enumerate() {

@@ -39,6 +39,11 @@ pub struct Shared {
     /// The motion library episodes track ([`TaskEnv::tracked_clip`]); `None` when the task has
     /// no reference motions.
     pub reference: Option<Arc<MotionLib>>,
+    /// Something reads [`Snapshot::reference`]: a reward term, or
+    /// [`EnvConfig::reference_max_pelvis_error`]; without a reader it is not computed.
+    pub tracks_reference: bool,
+    /// The learner asked for reference actions ([`Slot::reference_action`]).
+    pub offers_reference_actions: bool,
     /// Control step (s).
     pub dt: f32,
 }
@@ -314,8 +319,11 @@ impl Slot {
     /// Where the tracked clip is as many control steps after the episode's start as the episode
     /// has run (its last frame once it has ended), its pelvis placed relative to the task's
     /// object ([`TaskEnv::amp_object`]) as the clip has it relative to its own; `None` when
-    /// the task has no reference motions or the episode follows no clip.
+    /// nothing reads it or the episode follows no clip.
     fn reference_target(&self, s: &Snapshot, shared: &Shared) -> Option<ReferenceTarget> {
+        if !shared.tracks_reference {
+            return None;
+        }
         let (at, q) = self.tracked_state(shared, 0)?;
         let pelvis = match (at.object, self.task.amp_object(s)) {
             (Some(clip_object), Some(object)) => {
@@ -333,8 +341,12 @@ impl Slot {
 
     /// The action whose PD targets are the tracked clip's joints one control step after the
     /// current state (its last frame once the clip has ended): what replaying the clip would
-    /// command from here. `None` when the episode follows no clip or the task has no motions.
+    /// command from here. `None` when the learner did not ask for them or the episode follows
+    /// no clip.
     pub fn reference_action(&self, shared: &Shared) -> Option<JointVec> {
+        if !shared.offers_reference_actions {
+            return None;
+        }
         let (_, q) = self.tracked_state(shared, 1)?;
         Some(self.world.action_for_targets(&q))
     }

@@ -57,7 +57,7 @@ pub fn build_task(task: &dyn Task, settings: &mut RunSettings, assets: &Assets) 
         (Some(_), None) => anyhow::bail!("the task declares discriminator features but no reference motions"),
         _ => None,
     };
-    let env = TaskVecEnv::new(
+    let mut env = TaskVecEnv::new(
         build,
         rewards,
         model,
@@ -65,5 +65,8 @@ pub fn build_task(task: &dyn Task, settings: &mut RunSettings, assets: &Assets) 
         settings.randomization.clone(),
         settings.env.clone(),
     )?;
+    if settings.learn.reference_actions.weight > 0.0 {
+        env.offer_reference_actions()?;
+    }
     Ok(BuiltTask { env, expert })
 }

@@ -244,8 +244,9 @@ pub struct Snapshot {
     pub contacts: ContactForces,
     /// Scene objects, in the order the task created them.
     pub objects: Vec<ObjectSnapshot>,
-    /// The reference the episode tracks at this instant, when the task has reference motions
-    /// and the episode re-enacts a clip ([`crate::task::TaskEnv::tracked_clip`]).
+    /// The reference the episode tracks at this instant, when something reads it (a reward
+    /// term, `env.reference_max_pelvis_error`) and the episode re-enacts a clip
+    /// ([`crate::task::TaskEnv::tracked_clip`]).
     pub reference: Option<ReferenceTarget>,
 }
 
