@@ -4,6 +4,7 @@
 //! `inventory`) only when it is linked, so each built-in task crate is named here.
 
 use physhsi_task_sit_down as _;
+use physhsi_task_stand_up as _;
 
 fn main() -> std::process::ExitCode {
     physhsi_core::cli::run()

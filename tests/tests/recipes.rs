@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 
 // Links the task crates so that they register themselves.
 use physhsi_task_sit_down as _;
+use physhsi_task_stand_up as _;
 
 /// Every recipe file and the name of the task it is for.
 fn recipes(root: &Path) -> Vec<(String, PathBuf)> {
@@ -41,7 +42,10 @@ fn every_recipe_builds_its_task() {
     assert!(recipes.len() >= 3, "the shipped recipe and the two stage recipes: {recipes:?}");
     let one_env = [parse_set("env.num_envs=1").unwrap()];
     for (task, file) in recipes {
-        let registration = registered_tasks().into_iter().find(|t| t.name == task).unwrap();
+        let registration = registered_tasks()
+            .into_iter()
+            .find(|t| t.name == task)
+            .unwrap_or_else(|| panic!("{}: task `{task}` is not linked into this test", file.display()));
         let task = (registration.make)();
         let mut settings = RunSettings::build(task.as_ref(), Profile::Paper, Some(&file), &one_env)
             .unwrap_or_else(|e| panic!("{e}")); // the error names the file

@@ -66,7 +66,7 @@ fn env_features_equal_the_motion_library_features_of_the_same_state() {
             .unwrap();
         let snap = capture(&world, &StepMemory::at_reset(&world), 0);
         let mut got = vec![0.0; layout.dim()];
-        frame_features(&layout, &snap, state.object, &mut got).unwrap();
+        frame_features(&layout, &snap, state.object, None, &mut got).unwrap();
         let mut at = 0;
         for (name, len) in &names {
             let err = (at..at + len).map(|k| (got[k] - want[k]).abs()).fold(0.0f32, f32::max);

@@ -79,6 +79,10 @@ pub enum AmpLayout {
         /// Horizontal object distance beyond which xy is rescaled to it and z set to 0 (the
         /// release's radius of the task: 0.7 m box and chair, 1.5 m bed and stand-up chair).
         object_radius: f32,
+        /// The release's stand-up marker switch ([`ChairFeature::marker_switch`]): once the
+        /// pelvis is up and the chair far, the object entry is the goal marker's direction.
+        #[serde(default)]
+        marker_switch: bool,
     },
     /// The release's carrybox 60-D layout (box clamped at [`CARRY_BOX_RADIUS`]).
     CarryBox,
@@ -97,7 +101,11 @@ pub const MARKER_SWITCH_DISTANCE: f32 = 1.5;
 
 impl AmpLayout {
     /// The paper's layout with the chair clamped at the release's sit-down radius (0.7 m).
-    pub const PAPER_SIT_DOWN: AmpLayout = AmpLayout::Paper { object_radius: 0.7 };
+    pub const PAPER_SIT_DOWN: AmpLayout = AmpLayout::Paper { object_radius: 0.7, marker_switch: false };
+    /// The paper's layout for stand-up: the chair clamped at the release's stand-up radius
+    /// (1.5 m) and the release's marker switch, so that walking away from the chair toward the
+    /// goal looks like the loco clips walking toward their far target (issue 7, F1).
+    pub const PAPER_STAND_UP: AmpLayout = AmpLayout::Paper { object_radius: 1.5, marker_switch: true };
 
     /// The release's sitdown layout (far 0.7 m, no near mask).
     pub const SIT_DOWN: AmpLayout =
@@ -191,14 +199,18 @@ impl AmpLayout {
             BaseQuantities::of(f);
         let obj_b = object.map(|(p, _)| p);
         match self {
-            AmpLayout::Paper { object_radius } => {
+            AmpLayout::Paper { object_radius, marker_switch } => {
                 w.put(&[f.base_height]);
                 w.vec(&v_b);
                 w.vec(&w_b);
                 w.vec(&gravity);
                 w.put(f.joint_pos);
                 ee.iter().for_each(|p| w.vec(p));
-                w.vec(&clamp_far(obj_b.unwrap_or_else(Vec3::zeros), *object_radius).0);
+                let p = match marker_direction(*marker_switch, f) {
+                    Some(toward_marker) => toward_marker,
+                    None => clamp_far(obj_b.unwrap_or_else(Vec3::zeros), *object_radius).0,
+                };
+                w.vec(&p);
             }
             AmpLayout::CarryBox | AmpLayout::Chair(_) | AmpLayout::StyleLoco => {
                 w.put(&[f.base_height]);
@@ -281,18 +293,28 @@ fn clamp_far(p: Vec3, radius: f32) -> (Vec3, bool) {
     if n > radius { (Vec3::new(p.x / n * radius, p.y / n * radius, 0.0), true) } else { (p, false) }
 }
 
+/// The release's stand-up marker switch: with `enabled`, a frame whose pelvis is above
+/// [`MARKER_SWITCH_HEIGHT`] and whose chair is more than [`MARKER_SWITCH_DISTANCE`] away (3-D)
+/// has the goal marker's horizontal direction, rescaled to that distance, as its object entry.
+fn marker_direction(enabled: bool, f: &KinematicFrame<'_>) -> Option<Vec3> {
+    let (obj, m) = (f.object?, f.marker?);
+    if !enabled
+        || f.root_pos.z <= MARKER_SWITCH_HEIGHT
+        || (obj.pos - f.root_pos).norm() <= MARKER_SWITCH_DISTANCE
+    {
+        return None;
+    }
+    let d = to_local(&f.root_pos, &f.root_rot, &m);
+    let n = d.xy().norm().max(1e-9);
+    Some(Vec3::new(d.x / n * MARKER_SWITCH_DISTANCE, d.y / n * MARKER_SWITCH_DISTANCE, 0.0))
+}
+
 fn chair_feature(c: &ChairFeature, f: &KinematicFrame<'_>, obj_b: Option<Vec3>) -> (Vec3, f32) {
     let Some((obj, p)) = f.object.zip(obj_b) else {
         return (Vec3::zeros(), 0.0);
     };
-    if c.marker_switch
-        && let Some(m) = f.marker
-        && f.root_pos.z > MARKER_SWITCH_HEIGHT
-        && (obj.pos - f.root_pos).norm() > MARKER_SWITCH_DISTANCE
-    {
-        let d = to_local(&f.root_pos, &f.root_rot, &m);
-        let n = d.xy().norm().max(1e-9);
-        return (Vec3::new(d.x / n * MARKER_SWITCH_DISTANCE, d.y / n * MARKER_SWITCH_DISTANCE, 0.0), 0.0);
+    if let Some(toward_marker) = marker_direction(c.marker_switch, f) {
+        return (toward_marker, 0.0);
     }
     let (mut p, clamped) = clamp_far(p, c.far_radius);
     if clamped {
@@ -429,5 +451,24 @@ mod tests {
         f.root_pos.z = 0.5;
         AmpLayout::STAND_UP.compute(&f, &mut out).expect("fits");
         assert!((out[57] - 1.5).abs() < 1e-5 && out[58].abs() < 1e-5, "{:?}", &out[57..61]);
+    }
+
+    /// The paper layout of stand-up switches the same way (its object entry is the last 3
+    /// values); sit-down's paper layout never switches.
+    #[test]
+    fn paper_stand_up_layout_switches_to_the_marker_and_sit_down_does_not() {
+        let q = [0.0; NUM_JOINTS];
+        let chair = ObjectPose { pos: Vec3::new(1.0, 5.0, 0.4), rot: Quat::identity() };
+        let mut f = frame(&q, Some(chair));
+        f.marker = Some(Vec3::new(0.0, 2.0, 0.75));
+        let mut out = vec![0.0; 57];
+        AmpLayout::PAPER_STAND_UP.compute(&f, &mut out).expect("fits");
+        assert!(out[54].abs() < 1e-6 && (out[55] - 1.5).abs() < 1e-6 && out[56] == 0.0, "{:?}", &out[54..]);
+        AmpLayout::PAPER_SIT_DOWN.compute(&f, &mut out).expect("fits");
+        assert!((out[54] - 0.7).abs() < 1e-5 && out[55].abs() < 1e-5, "{:?}", &out[54..]);
+        // Pelvis down (seated): the chair, clamped to 1.5 m.
+        f.root_pos.z = 0.5;
+        AmpLayout::PAPER_STAND_UP.compute(&f, &mut out).expect("fits");
+        assert!((out[54] - 1.5).abs() < 1e-5 && out[55].abs() < 1e-5, "{:?}", &out[54..]);
     }
 }

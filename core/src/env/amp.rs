@@ -3,13 +3,16 @@
 //! [`ObsHistory`](crate::observe::ObsHistory) of these frames.
 
 use crate::task::Snapshot;
+use physhsi_math::Vec3;
 use physhsi_motion::features::{AmpLayout, KinematicFrame, ObjectPose, base_height_above_ankles};
 
-/// Writes the discriminator features of `s` (with `object` for layouts that include one).
+/// Writes the discriminator features of `s` (with `object` for layouts that include one, and
+/// the goal `marker` for the stand-up marker switch).
 pub fn frame_features(
     layout: &AmpLayout,
     s: &Snapshot,
     object: Option<ObjectPose>,
+    marker: Option<Vec3>,
     out: &mut [f32],
 ) -> Result<(), String> {
     let frame = KinematicFrame {
@@ -21,7 +24,7 @@ pub fn frame_features(
         joint_pos: &s.q,
         end_effectors: s.links.end_effectors(),
         object,
-        marker: None,
+        marker,
     };
     layout.compute(&frame, out)
 }

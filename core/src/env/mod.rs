@@ -63,6 +63,8 @@ pub struct TaskVecEnv {
     pool: rayon::ThreadPool,
     make_task: Box<dyn Fn(usize) -> anyhow::Result<Box<dyn crate::task::TaskEnv>> + Send + Sync>,
     model: Arc<G1Model>,
+    /// The task's PD target pose of a zero action ([`TaskBuild::default_pose`]).
+    default_pose: JointVec,
     sim_cfg: SimConfig,
     last_ends: Vec<EpisodeEnd>,
     blowups: u64,
@@ -113,7 +115,15 @@ impl TaskVecEnv {
             cfg.threads
         };
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
-        let spec = make_spec(&build, &rewards, &cfg, &task_schema, dt, action_bounds(&model, &sim_cfg));
+        let default_pose = model.default_pose(build.default_pose);
+        let spec = make_spec(
+            &build,
+            &rewards,
+            &cfg,
+            &task_schema,
+            dt,
+            action_bounds(&model, &sim_cfg, &default_pose),
+        );
         let reader = rewards.iter().find(|w| w.term.reads_reference());
         if build.motion.is_none() {
             if let Some(w) = reader {
@@ -151,6 +161,7 @@ impl TaskVecEnv {
             pool,
             make_task: build.make_env,
             model,
+            default_pose,
             sim_cfg,
             last_ends: Vec::new(),
             blowups: 0,
@@ -267,12 +278,14 @@ impl TaskVecEnv {
         let make = &self.make_task;
         let model = &self.model;
         let sim_cfg = &self.sim_cfg;
+        let default_pose = &self.default_pose;
         let shared = &self.shared;
         self.slots = self.pool.install(|| {
             (0..n)
                 .into_par_iter()
                 .map(|i| -> anyhow::Result<Slot> {
                     let mut world = World::new(model.clone(), sim_cfg)?;
+                    world.set_default_pose(default_pose);
                     let mut task = make(i)?;
                     task.build_scene(&mut world)?;
                     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -286,9 +299,8 @@ impl TaskVecEnv {
 }
 
 /// The action range that reaches every joint target within the URDF limits:
-/// `(limit − q_default) / action_scale` per joint (the standing default pose).
-fn action_bounds(model: &G1Model, sim: &SimConfig) -> Vec<[f32; 2]> {
-    let q0 = model.default_pose(physhsi_sim::DefaultPose::Standing);
+/// `(limit − q_default) / action_scale` per joint (`q0`: the task's default pose).
+fn action_bounds(model: &G1Model, sim: &SimConfig, q0: &JointVec) -> Vec<[f32; 2]> {
     let (lo, hi) = (model.lower_limits(), model.upper_limits());
     (0..NUM_JOINTS)
         .map(|j| [(lo[j] - q0[j]) / sim.action_scale, (hi[j] - q0[j]) / sim.action_scale])

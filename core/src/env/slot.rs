@@ -164,7 +164,8 @@ impl Slot {
         }
         if let (Some(window), Some(layout)) = (self.amp.as_mut(), shared.amp_layout.as_ref()) {
             let mut f = vec![0.0; layout.dim()];
-            frame_features(layout, &s, self.task.amp_object(&s), &mut f).map_err(anyhow::Error::msg)?;
+            frame_features(layout, &s, self.task.amp_object(&s), self.task.amp_marker(&s), &mut f)
+                .map_err(anyhow::Error::msg)?;
             window.push(&f);
         }
         self.amp_frames = 1;
@@ -264,6 +265,7 @@ impl Slot {
             return Ok(out);
         }
         self.step += 1;
+        self.task.advance(&s);
         s.reference = self.reference_target(&s, shared);
         for (k, w) in shared.rewards.iter().enumerate() {
             let v = w.term.compute(&s);
@@ -275,7 +277,8 @@ impl Slot {
         }
         if let (Some(window), Some(layout)) = (self.amp.as_mut(), shared.amp_layout.as_ref()) {
             let mut f = vec![0.0; layout.dim()];
-            frame_features(layout, &s, self.task.amp_object(&s), &mut f).map_err(anyhow::Error::msg)?;
+            frame_features(layout, &s, self.task.amp_object(&s), self.task.amp_marker(&s), &mut f)
+                .map_err(anyhow::Error::msg)?;
             window.push(&f);
             window.extend_flat(&mut out.amp);
             self.amp_frames += 1;

@@ -19,7 +19,7 @@ pub mod test_support;
 pub use mask::{
     EstimateState, Mask, ObjectEstimate, estimate_in_base, masked_object_observation, object_observation,
 };
-pub use observation::{ObsSchema, ObsSlice, Observation};
+pub use observation::{ObsSchema, ObsSlice, Observation, ObservationList};
 pub use registry::{TaskRegistration, UnknownTask, duplicate_names, find_task, registered_tasks};
 pub use reward::{Reward, RewardGroup, WeightedReward};
 pub use snapshot::{
@@ -31,7 +31,7 @@ use crate::profile::Profile;
 use physhsi_assets::Assets;
 use physhsi_motion::features::{AmpLayout, ObjectPose};
 use physhsi_motion::library::MotionLib;
-use physhsi_sim::{G1Model, World};
+use physhsi_sim::{DefaultPose, G1Model, World};
 use rand_chacha::ChaCha8Rng;
 use std::sync::Arc;
 
@@ -124,6 +124,8 @@ pub struct TaskBuild {
     pub info_names: Vec<String>,
     /// Creates the per-environment part of the task for env `index`.
     pub make_env: Box<dyn Fn(usize) -> anyhow::Result<Box<dyn TaskEnv>> + Send + Sync>,
+    /// The PD target pose of a zero action (the standing pose unless the task names another).
+    pub default_pose: DefaultPose,
 }
 
 impl TaskBuild {
@@ -143,7 +145,15 @@ impl TaskBuild {
             motion: None,
             info_names: Vec::new(),
             make_env: Box::new(make_env),
+            default_pose: DefaultPose::Standing,
         }
+    }
+
+    /// The PD target pose of a zero action, and the pose default resets start from (the
+    /// release's standup uses the seated pose, paper table "Default Pose").
+    pub fn default_pose(mut self, pose: DefaultPose) -> Self {
+        self.default_pose = pose;
+        self
     }
 
     /// Adds a task reward term with its weight.
@@ -203,6 +213,20 @@ pub trait TaskEnv: Send {
 
     /// The object the discriminator features include (pose in world), if the layout has one.
     fn amp_object(&self, s: &Snapshot) -> Option<ObjectPose>;
+
+    /// The goal marker the discriminator's stand-up marker switch reads (world position), if
+    /// the task has one (default `None`).
+    fn amp_marker(&self, s: &Snapshot) -> Option<physhsi_math::Vec3> {
+        let _ = s;
+        None
+    }
+
+    /// Called once per control step with the state the step reached, before its rewards,
+    /// termination and success test are read: the place for per-episode stage memory (e.g.
+    /// "has stood up"). Default: nothing.
+    fn advance(&mut self, s: &Snapshot) {
+        let _ = s;
+    }
 
     /// `Some(reason)` when the episode must end now (not the time-out).
     fn termination(&self, s: &Snapshot) -> Option<Termination>;

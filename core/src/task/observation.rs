@@ -16,3 +16,26 @@ pub trait Observation: Send + Sync {
     /// observes (in the order of [`super::TaskEnv::observed_objects`]).
     fn write(&self, s: &Snapshot, objects: &[ObjectEstimate], out: &mut Vec<f32>);
 }
+
+/// Several observation terms written one after another: the schema is their slices in order,
+/// the values each term's values in order (e.g. stand-up's chair pose and goal position).
+pub struct ObservationList(Vec<Box<dyn Observation>>);
+
+impl ObservationList {
+    /// The terms `terms`, in order.
+    pub fn new(terms: Vec<Box<dyn Observation>>) -> Self {
+        Self(terms)
+    }
+}
+
+impl Observation for ObservationList {
+    fn schema(&self) -> ObsSchema {
+        ObsSchema::new(self.0.iter().flat_map(|t| t.schema().slices.into_iter().map(|s| (s.name, s.len))))
+    }
+
+    fn write(&self, s: &Snapshot, objects: &[ObjectEstimate], out: &mut Vec<f32>) {
+        for term in &self.0 {
+            term.write(s, objects, out);
+        }
+    }
+}

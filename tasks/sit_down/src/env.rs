@@ -7,7 +7,7 @@ use physhsi_core::motion::features::ObjectPose;
 use physhsi_core::sim::{ObjectId, World};
 use physhsi_core::task::kit::hybrid_rsi::HybridRsi;
 use physhsi_core::task::kit::object_mask::StaticObjectMask;
-use physhsi_core::task::kit::placement::ClipRelative;
+use physhsi_core::task::kit::placement::{ClipRelative, platform_top};
 use physhsi_core::task::kit::random::uniform;
 use physhsi_core::task::reset::{ResetConfig, default_state, reference_state};
 use physhsi_core::task::{Mask, SceneSet, Snapshot, TaskEnv, Termination};
@@ -56,11 +56,7 @@ impl SitDownEnv {
 
     fn place_chair(&mut self, world: &mut World) -> anyhow::Result<()> {
         let id = self.chair.ok_or_else(|| anyhow::anyhow!("sit_down: the chair was never built"))?;
-        let t = self.cfg.scene.thickness;
-        world.set_object_half_extents(id, self.placement.half_extents(t))?;
-        let zero = Vec3::zeros();
-        world.set_object_pose(id, self.placement.box_centre(t), self.placement.rotation(), zero, zero)?;
-        Ok(())
+        self.placement.apply(world, id, self.cfg.scene.thickness)
     }
 
     /// Whether `s` meets the paper's success test.
@@ -96,11 +92,7 @@ fn in_distribution_chair(
 }
 
 fn seat_of(s: &Snapshot) -> Option<(Vec3, f32)> {
-    let c = s.object(CHAIR)?;
-    Some((
-        c.pose.pos + c.pose.rot.transform_vector(&Vec3::new(0.0, 0.0, c.half_extents.z)),
-        heading(&c.pose.rot),
-    ))
+    platform_top(s, CHAIR)
 }
 
 impl TaskEnv for SitDownEnv {

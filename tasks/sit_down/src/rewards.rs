@@ -20,11 +20,12 @@
 //! F + exp(−3‖p_pc − p_chair‖) + H_s + exp(−0.75|wrap(ψ − ψ_chair)|) with the pelvis-contact
 //! point p_pc, F = 1 − d_xy/0.7 (1 below 0.3 m) and the height term only within 0.3 m.
 
-use physhsi_core::task::kit::approach::{ApproachConfig, ApproachReward};
+use physhsi_core::task::kit::approach::{ApproachConfig, ApproachReward, ApproachWeights};
 use physhsi_core::task::kit::forms::yaw_error;
 pub use physhsi_core::task::kit::forms::{RewardForm, YawError};
+use physhsi_core::task::kit::placement::platform_top;
 use physhsi_core::task::{Reward, RewardGroup, Snapshot};
-use physhsi_math::{Vec3, heading, wrap_angle};
+use physhsi_math::{heading, wrap_angle};
 use serde::{Deserialize, Serialize};
 
 /// How the r_sit height term treats the height difference.
@@ -80,6 +81,7 @@ impl SitRewardConfig {
     pub fn approach(&self) -> ApproachConfig {
         ApproachConfig {
             form: self.form,
+            weights: ApproachWeights::of_form(self.form),
             yaw_error: self.yaw_error,
             target_speed: self.target_speed,
             near_distance: self.near_distance,
@@ -94,13 +96,6 @@ pub fn loco_reward(cfg: &SitRewardConfig) -> ApproachReward {
 
 /// Name of the chair object in the scene.
 pub const CHAIR: &str = "chair";
-
-/// Chair reference point (seat-surface centre) and heading, read from the snapshot.
-fn chair(s: &Snapshot) -> Option<(Vec3, f32)> {
-    let c = s.object(CHAIR)?;
-    let top = c.pose.pos + c.pose.rot.transform_vector(&Vec3::new(0.0, 0.0, c.half_extents.z));
-    Some((top, heading(&c.pose.rot)))
-}
 
 /// Sitting on the chair: position, height and heading terms near the chair.
 #[derive(Debug, Clone)]
@@ -125,7 +120,7 @@ impl Reward for SitReward {
     }
 
     fn compute(&self, s: &Snapshot) -> f32 {
-        let Some((seat, chair_yaw)) = chair(s) else { return 0.0 };
+        let Some((seat, chair_yaw)) = platform_top(s, CHAIR) else { return 0.0 };
         let d_xy = (seat - s.base.pos).xy().norm();
         if d_xy > self.cfg.near_distance {
             return 0.0;
@@ -158,7 +153,7 @@ mod tests {
     use nalgebra::{UnitQuaternion, Vector3};
     use physhsi_core::task::test_support::resting_snapshot;
     use physhsi_core::task::{ObjectSnapshot, Pose};
-    use physhsi_math::Quat;
+    use physhsi_math::{Quat, Vec3};
 
     /// A chair whose seat surface is at (x, y, seat_z), facing +x.
     fn with_chair(mut s: Snapshot, x: f32, y: f32, seat_z: f32) -> Snapshot {

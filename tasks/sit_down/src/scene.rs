@@ -2,36 +2,11 @@
 
 use crate::config::SceneConfig;
 use physhsi_core::task::kit::random::uniform;
-use physhsi_math::{Quat, Vec3};
+use physhsi_math::Vec3;
 use rand::Rng;
 
-/// A chair placement: seat-surface centre, heading, seat size.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ChairPlacement {
-    /// Centre of the seat surface (world).
-    pub seat: Vec3,
-    /// Heading of the chair's +x axis (the direction a seated robot faces).
-    pub yaw: f32,
-    /// Seat length (x) and width (y).
-    pub size: [f32; 2],
-}
-
-impl ChairPlacement {
-    /// Half extents of the platform box.
-    pub fn half_extents(&self, thickness: f32) -> Vec3 {
-        Vec3::new(0.5 * self.size[0], 0.5 * self.size[1], 0.5 * thickness)
-    }
-
-    /// Centre of the platform box (half a thickness below the seat surface).
-    pub fn box_centre(&self, thickness: f32) -> Vec3 {
-        self.seat - Vec3::new(0.0, 0.0, 0.5 * thickness)
-    }
-
-    /// Orientation of the platform.
-    pub fn rotation(&self) -> Quat {
-        Quat::from_axis_angle(&nalgebra::Vector3::z_axis(), self.yaw)
-    }
-}
+/// A chair placement: seat-surface centre, heading, seat size (the kit's thin platform).
+pub use physhsi_core::task::kit::placement::PlatformPlacement as ChairPlacement;
 
 /// Draws a seat size for `cfg`.
 pub fn random_size(cfg: &SceneConfig, rng: &mut impl Rng) -> [f32; 2] {
@@ -71,12 +46,5 @@ mod tests {
             let facing = wrap_angle(c.yaw - (-dy).atan2(-dx));
             assert!(facing.abs() <= cfg.yaw_spread + 1e-5);
         }
-    }
-
-    #[test]
-    fn the_box_top_is_the_seat() {
-        let c = ChairPlacement { seat: Vec3::new(0.0, 0.0, 0.45), yaw: 0.0, size: [0.4, 0.5] };
-        let top = c.box_centre(0.02).z + c.half_extents(0.02).z;
-        assert!((top - 0.45).abs() < 1e-6);
     }
 }

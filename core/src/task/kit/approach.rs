@@ -4,6 +4,8 @@
 //! - Paper: r_loco = 1.5 if d_xy < d_near, else exp(−5(v* − d*·v_xy)²) + 0.5·exp(−0.75|Δθ(d*, d_b)|);
 //! - Release: the heading weight is 1.0 and the saturated value 2.0; Δθ is always wrapped.
 //!
+//! The weights are [`ApproachWeights`]: stand-up's r_loco_tar uses 0.5 / 0.5 in the paper.
+//!
 //! d* is the horizontal unit direction from the pelvis to the object, v* the target speed, d_b
 //! the robot's heading and d_xy the horizontal pelvis–object distance.
 
@@ -11,11 +13,35 @@ use super::forms::{RewardForm, YawError, yaw_error};
 use crate::task::{Reward, RewardGroup, Snapshot};
 use physhsi_math::heading;
 
+/// The weights of r_loco's two terms and its value near the target.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ApproachWeights {
+    /// Weight of the speed term exp(−5(v* − d*·v_xy)²).
+    pub speed: f32,
+    /// Weight of the heading term exp(−0.75|Δθ|).
+    pub heading: f32,
+    /// The value within the near distance.
+    pub saturated: f32,
+}
+
+impl ApproachWeights {
+    /// The chair, bed and box tasks' r_loco: paper 1.0 / 0.5, 1.5 near; release 1.0 / 1.0,
+    /// 2.0 near.
+    pub fn of_form(form: RewardForm) -> Self {
+        match form {
+            RewardForm::Paper => Self { speed: 1.0, heading: 0.5, saturated: 1.5 },
+            RewardForm::Official => Self { speed: 1.0, heading: 1.0, saturated: 2.0 },
+        }
+    }
+}
+
 /// The parameters of r_loco.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ApproachConfig {
-    /// Paper or release formula.
+    /// Paper or release formula (the release always wraps the yaw error).
     pub form: RewardForm,
+    /// Term weights and the near value.
+    pub weights: ApproachWeights,
     /// Yaw-error convention of the paper formula (the release always wraps).
     pub yaw_error: YawError,
     /// Target walking speed toward the object v* (paper 0.85 m/s).
@@ -52,17 +78,19 @@ impl Reward for ApproachReward {
         let Some(object) = s.object(&self.target) else { return 0.0 };
         let to_object = (object.pose.pos - s.base.pos).xy();
         let d_xy = to_object.norm();
-        let (heading_weight, saturated, yaw_kind) = match self.cfg.form {
-            RewardForm::Paper => (0.5, 1.5, self.cfg.yaw_error),
-            RewardForm::Official => (1.0, 2.0, YawError::Wrapped),
+        let yaw_kind = match self.cfg.form {
+            RewardForm::Paper => self.cfg.yaw_error,
+            RewardForm::Official => YawError::Wrapped,
         };
+        let w = self.cfg.weights;
         if d_xy < self.cfg.near_distance {
-            return saturated;
+            return w.saturated;
         }
         let dir = to_object / d_xy;
         let speed = dir.dot(&s.base.lin_vel.xy());
         let err = yaw_error(yaw_kind, dir.y.atan2(dir.x), heading(&s.base.rot));
-        (-5.0 * (self.cfg.target_speed - speed).powi(2)).exp() + heading_weight * (-0.75 * err.abs()).exp()
+        w.speed * (-5.0 * (self.cfg.target_speed - speed).powi(2)).exp()
+            + w.heading * (-0.75 * err.abs()).exp()
     }
 }
 
@@ -86,7 +114,13 @@ mod tests {
     }
 
     fn cfg(form: RewardForm) -> ApproachConfig {
-        ApproachConfig { form, yaw_error: YawError::Wrapped, target_speed: 0.85, near_distance: 0.7 }
+        ApproachConfig {
+            form,
+            weights: ApproachWeights::of_form(form),
+            yaw_error: YawError::Wrapped,
+            target_speed: 0.85,
+            near_distance: 0.7,
+        }
     }
 
     #[test]

@@ -1,6 +1,7 @@
 //! The object-pose observation term of the chair, bed and box tasks: one observed object's
 //! position (3) and tan-norm rotation (6) in the pelvis frame, from its estimate (masked in
-//! training, perception on the robot; see [`crate::task::object_observation`]).
+//! training, perception on the robot; see [`crate::task::object_observation`]), and the
+//! position-only term of a goal point.
 
 use crate::task::{
     ObjectEstimate, ObsSchema, Observation, Snapshot, masked_object_observation, object_observation,
@@ -36,6 +37,33 @@ impl Observation for ObjectPoseObservation {
     }
 }
 
+/// Position only (3, named `<name>_pos`) of the `index`-th observed object in the pelvis frame:
+/// a goal point such as stand-up's target marker, whose orientation means nothing. A masked or
+/// missing estimate reads as 0, as the release's masked positions do.
+#[derive(Debug, Clone)]
+pub struct ObjectPositionObservation {
+    name: String,
+    index: usize,
+}
+
+impl ObjectPositionObservation {
+    /// The term for the `index`-th object of [`crate::task::TaskEnv::observed_objects`].
+    pub fn new(name: &str, index: usize) -> Self {
+        Self { name: name.into(), index }
+    }
+}
+
+impl Observation for ObjectPositionObservation {
+    fn schema(&self) -> ObsSchema {
+        ObsSchema::new([(format!("{}_pos", self.name), 3)])
+    }
+
+    fn write(&self, _s: &Snapshot, objects: &[ObjectEstimate], out: &mut Vec<f32>) {
+        let full = objects.get(self.index).map_or_else(masked_object_observation, object_observation);
+        out.extend_from_slice(&full[..3]);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -64,5 +92,27 @@ mod tests {
         out.clear();
         term.write(&s, &[est(1.0)], &mut out);
         assert_eq!(out, [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0], "the release's mask values");
+    }
+
+    #[test]
+    fn the_position_term_writes_three_values_and_zeros_without_an_estimate() {
+        let term = ObjectPositionObservation::new("target", 1);
+        assert_eq!(term.schema().dim(), 3);
+        let s = resting_snapshot();
+        let est = |x: f32| {
+            estimate_in_base(
+                &s,
+                &Pose::new(s.base.pos + Vec3::new(x, 0.5, -0.1), Quat::identity()),
+                EstimateState::Coarse,
+                0.0,
+            )
+        };
+        let mut out = Vec::new();
+        term.write(&s, &[est(1.0), est(4.0)], &mut out);
+        let want = [4.0, 0.5, -0.1];
+        assert!(out.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-5), "{out:?}");
+        out.clear();
+        term.write(&s, &[est(1.0)], &mut out);
+        assert_eq!(out, [0.0, 0.0, 0.0]);
     }
 }

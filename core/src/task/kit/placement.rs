@@ -1,11 +1,57 @@
 //! Where a task puts its object at a reset: anywhere around the robot facing it (the paper's
 //! scene randomization), or where a reference clip puts it relative to its pelvis (the paper's
-//! in-distribution scenes).
+//! in-distribution scenes); the thin platforms (seats, beds) such objects are.
 
 use super::random::{Range, uniform};
+use crate::task::Snapshot;
 use physhsi_math::{Quat, Vec3, heading, heading_quat};
 use physhsi_motion::library::MotionLib;
+use physhsi_sim::{ObjectId, World};
 use rand::Rng;
+
+/// A thin static platform (a chair seat, a bed top): top-surface centre, heading, size.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlatformPlacement {
+    /// Centre of the top surface (world).
+    pub seat: Vec3,
+    /// Heading of the platform's +x axis (the direction a seated robot faces).
+    pub yaw: f32,
+    /// Length (x) and width (y).
+    pub size: [f32; 2],
+}
+
+impl PlatformPlacement {
+    /// Half extents of the platform box.
+    pub fn half_extents(&self, thickness: f32) -> Vec3 {
+        Vec3::new(0.5 * self.size[0], 0.5 * self.size[1], 0.5 * thickness)
+    }
+
+    /// Centre of the platform box (half a thickness below the top surface).
+    pub fn box_centre(&self, thickness: f32) -> Vec3 {
+        self.seat - Vec3::new(0.0, 0.0, 0.5 * thickness)
+    }
+
+    /// Orientation of the platform.
+    pub fn rotation(&self) -> Quat {
+        Quat::from_axis_angle(&nalgebra::Vector3::z_axis(), self.yaw)
+    }
+
+    /// Moves the platform object `id` of `world` here, `thickness` thick.
+    pub fn apply(&self, world: &mut World, id: ObjectId, thickness: f32) -> anyhow::Result<()> {
+        world.set_object_half_extents(id, self.half_extents(thickness))?;
+        let zero = Vec3::zeros();
+        world.set_object_pose(id, self.box_centre(thickness), self.rotation(), zero, zero)?;
+        Ok(())
+    }
+}
+
+/// The top-surface centre and heading of the box object `name` in `s` (a chair's seat point,
+/// a bed's lying surface), `None` when the scene has none.
+pub fn platform_top(s: &Snapshot, name: &str) -> Option<(Vec3, f32)> {
+    let c = s.object(name)?;
+    let top = c.pose.pos + c.pose.rot.transform_vector(&Vec3::new(0.0, 0.0, c.half_extents.z));
+    Some((top, heading(&c.pose.rot)))
+}
 
 /// Anywhere in the task space around the pelvis, roughly facing the robot.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -81,6 +127,25 @@ mod tests {
     use physhsi_math::wrap_angle;
     use proptest::prelude::*;
     use rand::SeedableRng;
+
+    #[test]
+    fn the_box_top_is_the_seat_and_reads_back_from_a_snapshot() {
+        let c = PlatformPlacement { seat: Vec3::new(0.5, 0.2, 0.45), yaw: 0.7, size: [0.4, 0.5] };
+        let top = c.box_centre(0.02).z + c.half_extents(0.02).z;
+        assert!((top - 0.45).abs() < 1e-6);
+        let mut s = crate::task::test_support::resting_snapshot();
+        s.objects.push(crate::task::ObjectSnapshot {
+            name: "chair".into(),
+            pose: crate::task::Pose::new(c.box_centre(0.02), c.rotation()),
+            lin_vel: Vec3::zeros(),
+            ang_vel: Vec3::zeros(),
+            half_extents: c.half_extents(0.02),
+            enabled: true,
+        });
+        let (seat, yaw) = platform_top(&s, "chair").expect("a chair");
+        assert!((seat - c.seat).norm() < 1e-6 && (yaw - 0.7).abs() < 1e-6);
+        assert!(platform_top(&s, "bed").is_none());
+    }
 
     proptest! {
         /// Draws respect the offset range and the minimum distance, and the object faces the
