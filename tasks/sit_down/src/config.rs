@@ -121,14 +121,7 @@ impl SitDownConfig {
         check_non_negative([("task.scene.min_distance", s.min_distance)])?;
         // A chair is redrawn until it is min_distance away (full scenes and loco reference
         // starts): the offset square must reach that far, or the draw would never end.
-        let reach = s.offset[0].abs().max(s.offset[1].abs()) * std::f32::consts::SQRT_2;
-        if reach <= s.min_distance {
-            anyhow::bail!(
-                "task.scene.min_distance = {} is beyond every chair task.scene.offset = {:?} can place",
-                s.min_distance,
-                s.offset
-            );
-        }
+        s.around_robot().check_reachable("task.scene.min_distance", "task.scene.offset")?;
         Ok(())
     }
 

@@ -5,6 +5,7 @@ use crate::rewards::StandUpRewardConfig;
 use physhsi_core::Profile;
 use physhsi_core::config::{check_non_negative, check_positive, check_range};
 use physhsi_core::task::kit::object_mask::ObjectMaskConfig;
+use physhsi_core::task::kit::placement::AroundRobot;
 pub use physhsi_core::task::kit::random::Range;
 use physhsi_core::task::kit::termination::UprightLimits;
 use serde::{Deserialize, Serialize};
@@ -183,12 +184,18 @@ impl StandUpConfig {
             ("task.rsi.loco_weight", self.rsi.loco_weight),
             ("task.rsi.stand_weight", self.rsi.stand_weight),
         ])?;
-        reachable("task.scene.loco_chair_min_distance", s.loco_chair_min_distance, s.loco_chair_offset)?;
+        let loco_chair = AroundRobot {
+            offset: s.loco_chair_offset,
+            min_distance: s.loco_chair_min_distance,
+            yaw_spread: 0.0,
+        };
+        loco_chair.check_reachable("task.scene.loco_chair_min_distance", "task.scene.loco_chair_offset")?;
         match &s.target {
             TargetPlacement::Square { offset, min_distance } => {
                 check_range("task.scene.target.offset", *offset, -100.0, 100.0)?;
                 check_non_negative([("task.scene.target.min_distance", *min_distance)])?;
-                reachable("task.scene.target.min_distance", *min_distance, *offset)?;
+                let around = AroundRobot { offset: *offset, min_distance: *min_distance, yaw_spread: 0.0 };
+                around.check_reachable("task.scene.target.min_distance", "task.scene.target.offset")?;
             }
             TargetPlacement::Ahead { distance, spread } => {
                 check_range("task.scene.target.distance", *distance, 0.0, 100.0)?;
@@ -197,15 +204,6 @@ impl StandUpConfig {
         }
         self.rewards.validate()
     }
-}
-
-/// A draw that is redrawn until it is `min_distance` away must be able to get that far.
-fn reachable(key: &str, min_distance: f32, offset: Range) -> anyhow::Result<()> {
-    let reach = offset[0].abs().max(offset[1].abs()) * std::f32::consts::SQRT_2;
-    if reach <= min_distance {
-        anyhow::bail!("{key} = {min_distance} is beyond every point the offset range {offset:?} can place");
-    }
-    Ok(())
 }
 
 #[cfg(test)]

@@ -20,9 +20,12 @@ use std::sync::Arc;
 /// Info values stand_up reports every step.
 pub const INFO_NAMES: [&str; 3] = ["target_distance", "pelvis_height", "stood_up"];
 
-/// Largest lift (m) a seated start may need to leave the seat and the ground (our boxes are
-/// not the release's convex hulls; see `tests/tests/stable_sitting.rs`).
-const MAX_START_LIFT_M: f32 = 0.1;
+/// Largest lift (m) a seated start may need to leave the seat and the ground. Our boxes are not
+/// the release's convex hulls (`tests/tests/stable_sitting.rs`), and on seats below ≈ 0.28 m the
+/// seated default pose, its pelvis 0.2 m above the seat as the release places it, has its feet
+/// 0.12–0.16 m inside the ground: unlifted, 5 of 24 such starts blew up at once (penetration
+/// > 0.1 m, `tests/seated_starts.rs`). Lifted, they start with the feet on the ground.
+const MAX_START_LIFT_M: f32 = 0.3;
 
 /// Half extent of the goal marker's box (the release's marker: a 0.1 m sphere at scale 0.5).
 const MARKER_HALF: f32 = 0.05;

@@ -65,6 +65,21 @@ pub struct AroundRobot {
 }
 
 impl AroundRobot {
+    /// Checks that the draw can end: a draw closer than `min_distance` is redrawn, so the offset
+    /// square must reach farther. `min_key` and `offset_key` are the config keys named in the
+    /// error.
+    pub fn check_reachable(&self, min_key: &str, offset_key: &str) -> anyhow::Result<()> {
+        let reach = self.offset[0].abs().max(self.offset[1].abs()) * std::f32::consts::SQRT_2;
+        if reach <= self.min_distance {
+            anyhow::bail!(
+                "{min_key} = {} is beyond every point {offset_key} = {:?} can place",
+                self.min_distance,
+                self.offset
+            );
+        }
+        Ok(())
+    }
+
     /// Draws the object's horizontal offset from `pelvis_xy` and its heading.
     pub fn draw(&self, rng: &mut impl Rng) -> (f32, f32, f32) {
         let (dx, dy) = loop {
