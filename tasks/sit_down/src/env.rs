@@ -7,7 +7,7 @@ use physhsi_core::motion::features::ObjectPose;
 use physhsi_core::sim::{ObjectId, World};
 use physhsi_core::task::kit::hybrid_rsi::HybridRsi;
 use physhsi_core::task::kit::object_mask::StaticObjectMask;
-use physhsi_core::task::kit::placement::{ClipRelative, platform_top};
+use physhsi_core::task::kit::placement::{ClipRelative, platform_pose, platform_top};
 use physhsi_core::task::kit::random::uniform;
 use physhsi_core::task::reset::{ResetConfig, default_state, reference_state};
 use physhsi_core::task::{Mask, SceneSet, Snapshot, TaskEnv, Termination};
@@ -154,8 +154,7 @@ impl TaskEnv for SitDownEnv {
     }
 
     fn amp_object(&self, s: &Snapshot) -> Option<ObjectPose> {
-        let (seat, yaw) = seat_of(s)?;
-        Some(ObjectPose { pos: seat, rot: Quat::from_axis_angle(&nalgebra::Vector3::z_axis(), yaw) })
+        platform_pose(s, CHAIR)
     }
 
     fn termination(&self, s: &Snapshot) -> Option<Termination> {

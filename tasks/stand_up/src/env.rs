@@ -9,7 +9,7 @@ use physhsi_core::motion::rsi::StablePose;
 use physhsi_core::sim::{ObjectId, World};
 use physhsi_core::task::kit::hybrid_rsi::HybridRsi;
 use physhsi_core::task::kit::object_mask::StaticObjectMask;
-use physhsi_core::task::kit::placement::{PlatformPlacement, platform_top};
+use physhsi_core::task::kit::placement::{PlatformPlacement, platform_pose};
 use physhsi_core::task::reset::{ResetConfig, default_state, noisy_joints, reference_state};
 use physhsi_core::task::{Mask, Snapshot, TaskEnv, Termination};
 use physhsi_math::{Quat, Vec3, heading};
@@ -116,10 +116,6 @@ impl StandUpEnv {
     }
 }
 
-fn yaw_rotation(yaw: f32) -> Quat {
-    Quat::from_axis_angle(&nalgebra::Vector3::z_axis(), yaw)
-}
-
 impl TaskEnv for StandUpEnv {
     fn build_scene(&mut self, world: &mut World) -> anyhow::Result<()> {
         let (t, p) = (self.cfg.scene.thickness, self.placement);
@@ -157,8 +153,7 @@ impl TaskEnv for StandUpEnv {
     }
 
     fn amp_object(&self, s: &Snapshot) -> Option<ObjectPose> {
-        let (seat, yaw) = platform_top(s, CHAIR)?;
-        Some(ObjectPose { pos: seat, rot: yaw_rotation(yaw) })
+        platform_pose(s, CHAIR)
     }
 
     fn amp_marker(&self, s: &Snapshot) -> Option<Vec3> {

@@ -2,6 +2,7 @@
 //! (default pose or a stable sitting pose) and the goal marker.
 
 use crate::config::{SceneConfig, TargetPlacement};
+use physhsi_core::motion::objects::yaw_quat;
 use physhsi_core::motion::rsi::StablePose;
 use physhsi_core::sim::RobotStateWrite;
 use physhsi_core::task::NUM_JOINTS;
@@ -13,10 +14,6 @@ use rand::Rng;
 /// Half the thickness of the release's stand-up platform (0.01 m): a stable pose's stored
 /// chair position is the platform's centre, its seat surface this much higher.
 const RELEASE_HALF_THICKNESS: f32 = 0.005;
-
-fn yaw_rotation(yaw: f32) -> Quat {
-    Quat::from_axis_angle(&nalgebra::Vector3::z_axis(), yaw)
-}
 
 fn random_size(cfg: &SceneConfig, rng: &mut impl Rng) -> [f32; 2] {
     [uniform(rng, cfg.length), uniform(rng, cfg.width)]
@@ -36,7 +33,7 @@ pub fn default_chair(cfg: &SceneConfig, rng: &mut impl Rng) -> PlatformPlacement
 /// Where the pelvis of a default start goes on `chair`: above the seat centre by
 /// `cfg.pelvis_above_seat`, facing the chair's heading (release, spec §5.4).
 pub fn seated_root(cfg: &SceneConfig, chair: &PlatformPlacement) -> (Vec3, Quat) {
-    (chair.seat + Vec3::new(0.0, 0.0, cfg.pelvis_above_seat), yaw_rotation(chair.yaw))
+    (chair.seat + Vec3::new(0.0, 0.0, cfg.pelvis_above_seat), yaw_quat(chair.yaw))
 }
 
 /// A stable sitting pose placed with its chair's seat centre above the origin and the chair
@@ -52,7 +49,7 @@ pub fn stable_start(
     let chair_centre = Vec3::new(c[0], c[1], c[2]);
     let stored_yaw = heading(&quat_from_xyzw([c[3], c[4], c[5], c[6]]));
     let yaw = uniform(rng, cfg.yaw);
-    let turn = yaw_rotation(yaw - stored_yaw);
+    let turn = yaw_quat(yaw - stored_yaw);
     let r = &pose.root_state;
     let root = Vec3::new(r[0], r[1], r[2]);
     let offset = turn * Vec3::new(root.x - chair_centre.x, root.y - chair_centre.y, 0.0);
@@ -115,8 +112,8 @@ mod tests {
     use rand::SeedableRng;
 
     fn pose(chair_yaw: f32) -> StablePose {
-        let cq = physhsi_math::quat_to_xyzw(&yaw_rotation(chair_yaw));
-        let rq = physhsi_math::quat_to_xyzw(&yaw_rotation(chair_yaw + 0.1));
+        let cq = physhsi_math::quat_to_xyzw(&yaw_quat(chair_yaw));
+        let rq = physhsi_math::quat_to_xyzw(&yaw_quat(chair_yaw + 0.1));
         StablePose {
             root_state: [1.1, 0.3, 0.6, rq[0], rq[1], rq[2], rq[3], 0.2, 0.0, 0.0, 0.0, 0.0, 0.5],
             joint_pos: vec![0.1; NUM_JOINTS],

@@ -5,7 +5,9 @@
 use super::random::{Range, uniform};
 use crate::task::Snapshot;
 use physhsi_math::{Quat, Vec3, heading, heading_quat};
+use physhsi_motion::features::ObjectPose;
 use physhsi_motion::library::MotionLib;
+use physhsi_motion::objects::yaw_quat;
 use physhsi_sim::{ObjectId, World};
 use rand::Rng;
 
@@ -33,7 +35,7 @@ impl PlatformPlacement {
 
     /// Orientation of the platform.
     pub fn rotation(&self) -> Quat {
-        Quat::from_axis_angle(&nalgebra::Vector3::z_axis(), self.yaw)
+        yaw_quat(self.yaw)
     }
 
     /// Moves the platform object `id` of `world` here, `thickness` thick.
@@ -51,6 +53,14 @@ pub fn platform_top(s: &Snapshot, name: &str) -> Option<(Vec3, f32)> {
     let c = s.object(name)?;
     let top = c.pose.pos + c.pose.rot.transform_vector(&Vec3::new(0.0, 0.0, c.half_extents.z));
     Some((top, heading(&c.pose.rot)))
+}
+
+/// The pose the discriminator features read for the platform `name` of `s`: its top-surface
+/// centre with a heading-only rotation ([`crate::task::TaskEnv::amp_object`] of the chair and
+/// bed tasks).
+pub fn platform_pose(s: &Snapshot, name: &str) -> Option<ObjectPose> {
+    let (top, yaw) = platform_top(s, name)?;
+    Some(ObjectPose { pos: top, rot: yaw_quat(yaw) })
 }
 
 /// Anywhere in the task space around the pelvis, roughly facing the robot.
