@@ -106,6 +106,9 @@ impl AmpLayout {
     /// (1.5 m) and the release's marker switch, so that walking away from the chair toward the
     /// goal looks like the loco clips walking toward their far target (issue 7, F1).
     pub const PAPER_STAND_UP: AmpLayout = AmpLayout::Paper { object_radius: 1.5, marker_switch: true };
+    /// The paper's layout for lie-down: the bed clamped at the release's lie-down radius
+    /// (1.5 m).
+    pub const PAPER_LIE_DOWN: AmpLayout = AmpLayout::Paper { object_radius: 1.5, marker_switch: false };
 
     /// The release's sitdown layout (far 0.7 m, no near mask).
     pub const SIT_DOWN: AmpLayout =

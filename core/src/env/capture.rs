@@ -69,6 +69,7 @@ pub fn capture(world: &World, memory: &StepMemory, step: u32) -> Snapshot {
         .collect();
     Snapshot {
         step,
+        stage: 0,
         dt: cfg.dt * cfg.decimation as f32,
         base: BaseState {
             pos: robot.root_pos,

@@ -22,7 +22,7 @@ pub use capture::{StepMemory, capture};
 pub use config::EnvConfig;
 pub use expert::MotionExpert;
 
-use crate::observe::{PROPRIO_DIM, proprio_schema};
+use crate::observe::PolicyInput;
 use crate::task::{JointVec, NUM_JOINTS, TaskBuild, WeightedReward};
 use physhsi_learn::env::{
     EnvError, EnvSpec, EpisodeSummary, ObsSchema, Observations, ReferenceActions, RewardTerm, StepOut,
@@ -106,7 +106,6 @@ impl TaskVecEnv {
             cfg.reference_max_pelvis_error,
         )])?;
         let task_schema = build.task_observation.schema();
-        let task_obs_dim = task_schema.dim();
         let dt = sim_cfg.dt * sim_cfg.decimation as f32;
         let max_steps = (build.episode_length_s / dt).ceil() as u32;
         let threads = if cfg.threads == 0 {
@@ -116,10 +115,14 @@ impl TaskVecEnv {
         };
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
         let default_pose = model.default_pose(build.default_pose);
+        let actor_input =
+            PolicyInput::actor(cfg.history_length, cfg.proprio.clone(), build.task_obs_in_history);
+        let critic_input = PolicyInput::critic(cfg.proprio.clone(), cfg.critic_lin_vel_scale);
         let spec = make_spec(
             &build,
             &rewards,
             &cfg,
+            (&actor_input, &critic_input),
             &task_schema,
             dt,
             action_bounds(&model, &sim_cfg, &default_pose),
@@ -144,8 +147,8 @@ impl TaskVecEnv {
             randomization,
             rewards,
             task_observation: build.task_observation,
-            task_obs_in_history: build.task_obs_in_history,
-            task_obs_dim,
+            actor_input,
+            critic_input,
             amp_layout: build.amp_layout,
             max_steps,
             task_info_dim: build.info_names.len(),
@@ -311,29 +314,11 @@ fn make_spec(
     build: &TaskBuild,
     rewards: &[WeightedReward],
     cfg: &EnvConfig,
+    inputs: (&PolicyInput, &PolicyInput),
     task: &ObsSchema,
     dt: f32,
     action_bounds: Vec<[f32; 2]>,
 ) -> EnvSpec {
-    let mut actor = Vec::new();
-    for k in 0..cfg.history_length {
-        let age = cfg.history_length - 1 - k;
-        for (name, len) in proprio_schema() {
-            actor.push((format!("history[t-{age}].{name}"), len));
-        }
-        if build.task_obs_in_history {
-            for s in &task.slices {
-                actor.push((format!("history[t-{age}].task.{}", s.name), s.len));
-            }
-        }
-    }
-    if !build.task_obs_in_history {
-        actor.extend(task.slices.iter().map(|s| (format!("task.{}", s.name), s.len)));
-    }
-    let mut critic: Vec<(String, usize)> =
-        proprio_schema().iter().map(|(n, l)| (format!("clean.{n}"), *l)).collect();
-    critic.push(("lin_vel".to_string(), 3));
-    critic.extend(task.slices.iter().map(|s| (format!("true.{}", s.name), s.len)));
     let amp_obs = build.amp_layout.as_ref().map(|layout| {
         let mut slices = Vec::new();
         for k in 0..cfg.amp_window {
@@ -346,8 +331,8 @@ fn make_spec(
     let mut info_names = build.info_names.clone();
     info_names.push("blow_up".to_string());
     EnvSpec {
-        actor_obs: ObsSchema::new(actor),
-        critic_obs: ObsSchema::new(critic),
+        actor_obs: inputs.0.schema(task),
+        critic_obs: inputs.1.schema(task),
         action_dim: NUM_JOINTS,
         amp_obs,
         reward_terms: rewards
@@ -546,4 +531,4 @@ fn rows(vs: &[Vec<f32>], dim: usize) -> Matrix {
     m
 }
 
-const _: () = assert!(PROPRIO_DIM == 108);
+const _: () = assert!(crate::observe::PROPRIO_DIM == 108);

@@ -4,7 +4,7 @@
 use super::amp::frame_features;
 use super::capture::{StepMemory, capture, remember};
 use super::config::EnvConfig;
-use crate::observe::{ObsHistory, PROPRIO_DIM, write_proprio};
+use crate::observe::{InputSources, ObjectSource, ObsHistory, PolicyInput};
 use crate::task::{
     EstimateState, JointVec, NUM_JOINTS, ObjectEstimate, ReferencePelvis, ReferenceTarget, Snapshot, TaskEnv,
     WeightedReward, estimate_in_base,
@@ -26,10 +26,10 @@ pub struct Shared {
     pub rewards: Vec<WeightedReward>,
     /// The task's observation.
     pub task_observation: Box<dyn crate::task::Observation>,
-    /// Whether task observations are stacked in the history.
-    pub task_obs_in_history: bool,
-    /// Width of the task observation.
-    pub task_obs_dim: usize,
+    /// The actor's input: its terms, names and history.
+    pub actor_input: PolicyInput,
+    /// The critic's input.
+    pub critic_input: PolicyInput,
     /// Discriminator feature layout.
     pub amp_layout: Option<AmpLayout>,
     /// Time-out in control steps.
@@ -116,7 +116,7 @@ pub struct Slot {
 impl Slot {
     /// A slot around a world whose scene the task has built.
     pub fn new(world: World, task: Box<dyn TaskEnv>, rng: ChaCha8Rng, shared: &Shared) -> Self {
-        let frame = if shared.task_obs_in_history { PROPRIO_DIM + shared.task_obs_dim } else { PROPRIO_DIM };
+        let frame = shared.actor_input.frame_width(&shared.task_observation.schema());
         let memory = StepMemory::at_reset(&world);
         let amp = shared.amp_layout.as_ref().map(|l| ObsHistory::new(shared.cfg.amp_window, l.dim()));
         Self {
@@ -125,7 +125,7 @@ impl Slot {
             rng,
             memory,
             step: 0,
-            history: ObsHistory::new(shared.cfg.history_length, frame),
+            history: ObsHistory::new(shared.actor_input.history_length(), frame),
             amp,
             amp_frames: 0,
             last_obs: (Vec::new(), Vec::new()),
@@ -156,7 +156,7 @@ impl Slot {
         self.step = 0;
         self.tracked = self.task.tracked_clip();
         let s = self.snapshot();
-        let (frame, task_obs) = self.actor_frame(&s, shared);
+        let (frame, current) = self.actor_frame(&s, shared);
         if shared.cfg.reset_history {
             self.history.reset(&frame);
         } else {
@@ -169,57 +169,38 @@ impl Slot {
             window.push(&f);
         }
         self.amp_frames = 1;
-        let obs = (self.actor_obs(&task_obs, shared), self.critic_obs(&s, shared));
+        let obs = (shared.actor_input.assemble(&self.history, &current), self.critic_obs(&s, shared));
         self.last_obs = obs.clone();
         Ok(obs)
     }
 
-    /// The newest actor frame (proprioception with noise, plus the task observation when it is
-    /// stacked) and the task observation.
+    /// The newest actor history frame ([`PolicyInput::write_stacked`]) and the actor's values
+    /// written once after the history ([`PolicyInput::write_current`]).
     fn actor_frame(&mut self, s: &Snapshot, shared: &Shared) -> (Vec<f32>, Vec<f32>) {
-        let mut frame = vec![0.0; PROPRIO_DIM];
-        let stale = Some(self.memory.prev_feet);
-        write_proprio(s, &shared.cfg.proprio, stale, Some(&mut self.rng), &mut frame);
-        let mut estimates: Vec<ObjectEstimate> = Vec::new();
-        let rng = &mut self.rng;
-        for (name, mask) in self.task.observed_objects() {
-            match s.object(name) {
-                Some(o) => estimates.push(mask.perceive(s, &o.pose, rng)),
-                None => estimates.push(estimate_in_base(s, &s.links.torso, EstimateState::Masked, 0.0)),
-            }
-        }
-        let mut task_obs = Vec::with_capacity(shared.task_obs_dim);
-        shared.task_observation.write(s, &estimates, &mut task_obs);
-        if shared.task_obs_in_history {
-            frame.extend_from_slice(&task_obs);
-        }
-        (frame, task_obs)
+        let mut objects = Perceived(self.task.as_mut());
+        let mut src = InputSources {
+            snapshot: s,
+            stale_feet: Some(self.memory.prev_feet),
+            objects: &mut objects,
+            noise: &mut self.rng,
+        };
+        let (mut frame, mut current) = (Vec::new(), Vec::new());
+        shared.actor_input.write_stacked(&mut src, shared.task_observation.as_ref(), &mut frame);
+        shared.actor_input.write_current(&mut src, shared.task_observation.as_ref(), &mut current);
+        (frame, current)
     }
 
-    fn actor_obs(&self, task_obs: &[f32], shared: &Shared) -> Vec<f32> {
-        let mut out = Vec::with_capacity(self.history.flat_width() + shared.task_obs_dim);
-        self.history.extend_flat(&mut out);
-        if !shared.task_obs_in_history {
-            out.extend_from_slice(task_obs);
-        }
-        out
-    }
-
-    /// Privileged observation: clean proprioception, scaled pelvis velocity, true task objects.
+    /// The critic's privileged input ([`PolicyInput::critic`]).
     pub fn critic_obs(&mut self, s: &Snapshot, shared: &Shared) -> Vec<f32> {
-        let mut out = vec![0.0; PROPRIO_DIM];
-        write_proprio(s, &shared.cfg.proprio, Some(self.memory.prev_feet), None, &mut out);
-        out.extend_from_slice((s.base.lin_vel_local() * shared.cfg.critic_lin_vel_scale).as_slice());
-        let names: Vec<String> =
-            self.task.observed_objects().into_iter().map(|(n, _)| n.to_string()).collect();
-        let truth: Vec<ObjectEstimate> = names
-            .iter()
-            .map(|n| match s.object(n) {
-                Some(o) => estimate_in_base(s, &o.pose, EstimateState::Fine, 0.0),
-                None => estimate_in_base(s, &s.links.torso, EstimateState::Masked, 0.0),
-            })
-            .collect();
-        shared.task_observation.write(s, &truth, &mut out);
+        let mut objects = TruePoses(self.task.as_mut());
+        let mut src = InputSources {
+            snapshot: s,
+            stale_feet: Some(self.memory.prev_feet),
+            objects: &mut objects,
+            noise: &mut self.rng,
+        };
+        let mut out = Vec::new();
+        shared.critic_input.write_current(&mut src, shared.task_observation.as_ref(), &mut out);
         out
     }
 
@@ -266,6 +247,7 @@ impl Slot {
         }
         self.step += 1;
         self.task.advance(&s);
+        s.stage = self.task.stage();
         s.reference = self.reference_target(&s, shared);
         for (k, w) in shared.rewards.iter().enumerate() {
             let v = w.term.compute(&s);
@@ -290,12 +272,12 @@ impl Slot {
         }
         let termination = self.task.termination(&s).or_else(|| tracking_lost(&s, &shared.cfg));
         let timeout = self.step >= shared.max_steps;
-        let (frame, task_obs) = self.actor_frame(&s, shared);
+        let (frame, current) = self.actor_frame(&s, shared);
         self.history.push(&frame);
         // The critic sees the same (possibly stale) feet as the actor: build it before the
         // step memory moves on (issue 7, F8).
         let critic = self.critic_obs(&s, shared);
-        let actor = self.actor_obs(&task_obs, shared);
+        let actor = shared.actor_input.assemble(&self.history, &current);
         remember(&mut self.memory, &self.world, &s);
         if termination.is_some() || timeout {
             out.done = true;
@@ -365,6 +347,39 @@ impl Slot {
             *dst = *src;
         }
         Some((at, q))
+    }
+}
+
+/// The actor's objects: each through the task's perception mask; an object missing from the
+/// scene is reported masked.
+struct Perceived<'a>(&'a mut dyn TaskEnv);
+
+impl ObjectSource for Perceived<'_> {
+    fn estimates(&mut self, s: &Snapshot, noise: &mut dyn rand::RngCore) -> Vec<ObjectEstimate> {
+        let mut out = Vec::new();
+        for (name, mask) in self.0.observed_objects() {
+            out.push(match s.object(name) {
+                Some(o) => mask.perceive(s, &o.pose, noise),
+                None => estimate_in_base(s, &s.links.torso, EstimateState::Masked, 0.0),
+            });
+        }
+        out
+    }
+}
+
+/// The critic's objects: the true poses.
+struct TruePoses<'a>(&'a mut dyn TaskEnv);
+
+impl ObjectSource for TruePoses<'_> {
+    fn estimates(&mut self, s: &Snapshot, _: &mut dyn rand::RngCore) -> Vec<ObjectEstimate> {
+        let names: Vec<String> = self.0.observed_objects().into_iter().map(|(n, _)| n.to_string()).collect();
+        names
+            .iter()
+            .map(|n| match s.object(n) {
+                Some(o) => estimate_in_base(s, &o.pose, EstimateState::Fine, 0.0),
+                None => estimate_in_base(s, &s.links.torso, EstimateState::Masked, 0.0),
+            })
+            .collect()
     }
 }
 

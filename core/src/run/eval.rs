@@ -20,6 +20,15 @@ use super::{RunSettings, build_task};
 
 /// Episodes of the first seed drawn in `trajectories.png`.
 const MAX_TRAJECTORIES: usize = 100;
+
+/// The task object of an episode whose path is drawn: where it is, its heading, and the half
+/// length and width of its footprint.
+#[derive(Debug, Clone, Copy)]
+struct EpisodeObject {
+    pos: physhsi_math::Vec3,
+    yaw: f32,
+    footprint: (f32, f32),
+}
 use crate::task::Task;
 use physhsi_assets::Assets;
 use physhsi_learn::env::VecEnv;
@@ -200,7 +209,7 @@ pub fn evaluate(
         let mut q_hist: Vec<Vec<[f32; 29]>> = vec![Vec::new(); n];
         let mut prev_feet: Vec<Option<[physhsi_math::Vec3; 2]>> = vec![None; n];
         let mut paths: Vec<Vec<physhsi_math::Vec3>> = vec![Vec::new(); n];
-        let mut objects: Vec<Option<(physhsi_math::Vec3, f32)>> = vec![None; n];
+        let mut objects: Vec<Option<EpisodeObject>> = vec![None; n];
         let (mut done_eps, mut successes) = (0usize, 0usize);
         let mut guard = 0u64;
         while done_eps < plan.episodes {
@@ -220,8 +229,11 @@ pub fn evaluate(
                 // Snapshots of envs that just ended already show their next episode.
                 if seed == 0 && trajectories.len() < MAX_TRAJECTORIES && !ended.contains(&i) {
                     paths[i].push(s.base.pos);
-                    objects[i] =
-                        s.objects.iter().find(|o| o.enabled).map(|o| (o.pose.pos, yaw_of(&o.pose.rot)));
+                    objects[i] = s.objects.iter().find(|o| o.enabled).map(|o| EpisodeObject {
+                        pos: o.pose.pos,
+                        yaw: yaw_of(&o.pose.rot),
+                        footprint: (o.half_extents.x, o.half_extents.y),
+                    });
                 }
                 let feet = [
                     (s.links.left_foot.pos, s.contacts.left_foot),
@@ -256,12 +268,16 @@ pub fn evaluate(
                 q_hist[end.env].clear();
                 let success = end.success == Some(true);
                 let path = std::mem::take(&mut paths[end.env]);
-                if let (true, Some((pos, yaw)), false) = (
+                if let (true, Some(object), false) = (
                     seed == 0 && trajectories.len() < MAX_TRAJECTORIES,
                     objects[end.env].take(),
                     path.is_empty(),
                 ) {
-                    trajectories.push(Trajectory { points: to_object_frame(&path, &pos, yaw), success });
+                    trajectories.push(Trajectory {
+                        points: to_object_frame(&path, &object.pos, object.yaw),
+                        success,
+                        footprint: object.footprint,
+                    });
                 }
                 prev_feet[end.env] = None;
                 done_eps += 1;

@@ -6,6 +6,8 @@ pub mod curves;
 pub mod eval;
 pub mod milestones;
 mod settings;
+#[cfg(any(test, feature = "test-support"))]
+pub mod smoke;
 pub mod train;
 mod trainer;
 pub mod trajectories;

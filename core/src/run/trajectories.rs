@@ -1,5 +1,6 @@
-//! Root trajectories of evaluation episodes, drawn in the frame of the task's object (the chair
-//! at the origin facing +x), like the paper's spatial-generalization figure.
+//! Root trajectories of evaluation episodes, drawn in the frame of the task's object (at the
+//! origin, its +x along the plot's x; each episode's object footprint outlined), like the
+//! paper's spatial-generalization figure.
 
 use physhsi_math::{Vec3, heading};
 use plotters::prelude::*;
@@ -12,6 +13,8 @@ pub struct Trajectory {
     pub points: Vec<(f32, f32)>,
     /// Outcome.
     pub success: bool,
+    /// Half length and half width of the episode's object footprint (m), centred on the origin.
+    pub footprint: (f32, f32),
 }
 
 /// Expresses world pelvis positions in the horizontal frame of an object at `object_pos` with
@@ -54,10 +57,10 @@ pub fn plot(path: &Path, title: &str, trajectories: &[Trajectory]) -> anyhow::Re
                 chart.draw_series(std::iter::once(Circle::new(start, 3, colour.filled())))?;
             }
         }
-        chart.draw_series(std::iter::once(Rectangle::new(
-            [(-0.2, -0.2), (0.2, 0.2)],
-            BLACK.stroke_width(2),
-        )))?;
+        chart.draw_series(trajectories.iter().map(|t| {
+            let (hx, hy) = t.footprint;
+            Rectangle::new([(-hx, -hy), (hx, hy)], BLACK.mix(0.4).stroke_width(1))
+        }))?;
         Ok(())
     })?)
 }

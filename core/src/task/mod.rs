@@ -228,6 +228,14 @@ pub trait TaskEnv: Send {
         let _ = s;
     }
 
+    /// The stage of the task the episode has reached, after [`TaskEnv::advance`] (e.g. 0 while
+    /// walking to a bed and sitting on it, 1 once seated, when lying down is rewarded). The env
+    /// writes it into [`Snapshot::stage`] before the rewards are computed. Default: 0, a task
+    /// without stages.
+    fn stage(&self) -> u32 {
+        0
+    }
+
     /// `Some(reason)` when the episode must end now (not the time-out).
     fn termination(&self, s: &Snapshot) -> Option<Termination>;
 

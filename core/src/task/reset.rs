@@ -77,6 +77,22 @@ pub fn default_state(
     }
 }
 
+/// A motion-library state written as it is: the clip's root pose and velocities, joints and
+/// joint velocities, no noise (for checks against the data).
+pub fn exact_state(state: &MotionState) -> RobotStateWrite {
+    let (mut q, mut qd) = ([0.0; NUM_JOINTS], [0.0; NUM_JOINTS]);
+    q.copy_from_slice(&state.joint_pos);
+    qd.copy_from_slice(&state.joint_vel);
+    RobotStateWrite {
+        root_pos: state.root_pos,
+        root_rot: state.root_rot,
+        lin_vel: state.lin_vel,
+        ang_vel: state.ang_vel,
+        q,
+        qd,
+    }
+}
+
 /// The reference-state reset for a motion-library state (already re-grounded by the library),
 /// shifted horizontally by `offset`.
 pub fn reference_state(

@@ -215,6 +215,11 @@ pub struct ReferencePelvis {
 pub struct Snapshot {
     /// Control steps since the episode began.
     pub step: u32,
+    /// The stage of the task the episode has reached ([`crate::task::TaskEnv::stage`], read
+    /// after [`crate::task::TaskEnv::advance`]; 0 for a task without stages), so that reward
+    /// terms can switch on it.
+    #[serde(default)]
+    pub stage: u32,
     /// Control period (s), 0.02 at 50 Hz.
     pub dt: f32,
     /// Pelvis state.

@@ -10,6 +10,7 @@ pub fn resting_snapshot() -> Snapshot {
     let at = |dx: f32, dy: f32, dz: f32| Pose::new(pelvis + Vec3::new(dx, dy, dz), Quat::identity());
     Snapshot {
         step: 0,
+        stage: 0,
         dt: 0.02,
         base: BaseState::at_rest(pelvis, Quat::identity()),
         q: [0.0; NUM_JOINTS],

@@ -20,8 +20,9 @@ use physhsi_core::motion::library::{LibraryOptions, MotionLib};
 use physhsi_core::motion::skills::SkillConfig;
 use physhsi_core::task::kit::hybrid_rsi::HybridRsi;
 use physhsi_core::task::kit::object_observation::ObjectPoseObservation;
+use physhsi_core::task::kit::overrides::{default_pose_starts, official_style_weight};
 use physhsi_core::task::{BuildContext, SceneSet, Task, TaskBuild, WeightedReward};
-use rewards::{CHAIR, SitReward, loco_reward};
+use rewards::{CHAIR, loco_reward, sit_reward};
 use std::sync::Arc;
 
 /// Registered name of the task.
@@ -41,23 +42,18 @@ impl Task for SitDown {
     }
 
     fn default_overrides(&self, profile: Profile) -> Vec<String> {
-        match profile {
-            // The release's sitdown `amp_coef` (spec, Key numbers).
-            Profile::Official => vec!["learn.reward.style.value=0.35".into()],
-            Profile::Paper => Vec::new(),
-        }
+        // The release's sitdown `amp_coef`.
+        official_style_weight(profile, 0.35)
     }
 
     fn evaluation_overrides(&self, scenes: SceneSet) -> Vec<String> {
-        // The paper evaluates from the default pose with the chair drawn from `scenes`. The
-        // start is at rest: the release's random root velocity at a default reset (U(±0.5) m/s
-        // and rad/s) is training-time randomization, not part of the task.
-        vec![
-            "task.rsi.reference_probability=0.0".into(),
-            "env.reset.default_root_velocity=0.0".into(),
+        // The paper evaluates from the default pose at rest with the chair drawn from `scenes`.
+        let mut sets = default_pose_starts();
+        sets.extend([
             format!("task.scene.mode={}", scenes.as_str()),
             "task.scene.clip_phase=[0.0, 0.0]".into(),
-        ]
+        ]);
+        sets
     }
 
     fn reference_start_overrides(&self) -> Option<Vec<String>> {
@@ -95,7 +91,7 @@ impl Task for SitDown {
         };
         Ok(TaskBuild::new(cfg.episode_length_s, make_env)
             .reward(WeightedReward::new(loco_reward(&cfg.rewards), cfg.rewards.loco_weight))
-            .reward(WeightedReward::new(SitReward::new(cfg.rewards.clone()), cfg.rewards.sit_weight))
+            .reward(WeightedReward::new(sit_reward(&cfg.rewards), cfg.rewards.sit_weight))
             .observation(ObjectPoseObservation::new(CHAIR, 0), ctx.profile == Profile::Paper)
             .style(amp_layout, lib)
             .info(INFO_NAMES))

@@ -1,42 +1,23 @@
 //! The sit_down task rewards: r_loco (walk to the chair, the kit's [`ApproachReward`]) and r_sit
-//! (sit on it), paper and release.
+//! (sit on it, the kit's [`SeatReward`] on the chair's seat), paper and release forms with the
+//! intent fixes the kit documents ([`physhsi_core::task::kit::seat`]).
 //!
 //! Paper (appendix "Sit Down and Lie Down", with r_loco from "Carry Box"):
 //! - r_loco = 1.5 if d_xy < 0.7, else 1.0·exp(−5(0.85 − d*·v_xy)²) + 0.5·exp(−0.75|Δθ(d*, d_b)|);
-//! - r_sit = 0 if d_xy > 0.7, else exp(−3‖p_o − p_b‖) + exp(−5(p_o,z − p_b,z)) + exp(−0.75|Δθ(d_o, d_b)|).
-//!
-//! Two printed details contradict the stated intent, and both are implemented as intended with
-//! the literal form selectable:
-//! - **height term**: as printed, exp(−5(p_o,z − p_b,z)) has no absolute value; since the pelvis
-//!   is above the seat, the exponent is positive and grows the higher the pelvis is, so a robot
-//!   standing beside the chair (pelvis 0.35 m above the seat) earns e^1.75 ≈ 5.8 while a seated
-//!   one earns less — it rewards *not* sitting. The default is exp(−5|p_o,z − p_b,z|), as the
-//!   release does ([`HeightTerm::Absolute`]); [`HeightTerm::LiteralSigned`] keeps the printed one.
-//! - **yaw error**: Δθ(a, b) = atan2(a) − atan2(b) is printed without wrapping, so two almost equal
-//!   headings on either side of ±π get an error near 2π. The default wraps it to (−π, π]
-//!   ([`YawError::Wrapped`]); [`YawError::Literal`] keeps the unwrapped difference.
+//! - r_sit = 0 if d_xy > 0.7, else exp(−3‖p_o − p_b‖) + exp(−5|p_o,z − p_b,z|) + exp(−0.75|Δθ(d_o, d_b)|).
 //!
 //! Release (spec §4.3): loco_task uses heading weight 1.0 and saturates at 2.0; sitDown_task =
 //! F + exp(−3‖p_pc − p_chair‖) + H_s + exp(−0.75|wrap(ψ − ψ_chair)|) with the pelvis-contact
 //! point p_pc, F = 1 − d_xy/0.7 (1 below 0.3 m) and the height term only within 0.3 m.
 
-use physhsi_core::task::kit::approach::{ApproachConfig, ApproachReward, ApproachWeights};
-use physhsi_core::task::kit::forms::yaw_error;
+use physhsi_core::task::Snapshot;
+use physhsi_core::task::kit::approach::{ApproachConfig, ApproachReward};
 pub use physhsi_core::task::kit::forms::{RewardForm, YawError};
 use physhsi_core::task::kit::placement::platform_top;
-use physhsi_core::task::{Reward, RewardGroup, Snapshot};
-use physhsi_math::{heading, wrap_angle};
+pub use physhsi_core::task::kit::seat::HeightTerm;
+use physhsi_core::task::kit::seat::{SeatConfig, SeatReward};
+use physhsi_math::Vec3;
 use serde::{Deserialize, Serialize};
-
-/// How the r_sit height term treats the height difference.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum HeightTerm {
-    /// exp(−5|p_o,z − p_b,z|): the intent (and the release).
-    Absolute,
-    /// exp(−5(p_o,z − p_b,z)) exactly as printed; rewards standing tall next to the chair.
-    LiteralSigned,
-}
 
 /// Parameters of the two task terms (`[task.rewards]`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -79,12 +60,19 @@ impl SitRewardConfig {
 
     /// r_loco's parameters.
     pub fn approach(&self) -> ApproachConfig {
-        ApproachConfig {
+        ApproachConfig::of_form(self.form, self.yaw_error, self.target_speed, self.near_distance)
+    }
+
+    /// r_sit's parameters: the chair's +x is the direction a seated robot faces; the release's
+    /// F term has weight 1.
+    pub fn seat(&self) -> SeatConfig {
+        SeatConfig {
             form: self.form,
-            weights: ApproachWeights::of_form(self.form),
+            height_term: self.height_term,
             yaw_error: self.yaw_error,
-            target_speed: self.target_speed,
             near_distance: self.near_distance,
+            far_weight: 1.0,
+            facing_offset: 0.0,
         }
     }
 }
@@ -94,66 +82,26 @@ pub fn loco_reward(cfg: &SitRewardConfig) -> ApproachReward {
     ApproachReward::new("loco", CHAIR, cfg.approach())
 }
 
+/// The chair's seat: the top-surface centre of its platform and its heading.
+fn chair_seat(s: &Snapshot) -> Option<(Vec3, f32)> {
+    platform_top(s, CHAIR)
+}
+
+/// r_sit on the chair ([`SeatReward`]), logged as `sit`.
+pub fn sit_reward(cfg: &SitRewardConfig) -> SeatReward {
+    SeatReward::new("sit", chair_seat, cfg.seat())
+}
+
 /// Name of the chair object in the scene.
 pub const CHAIR: &str = "chair";
-
-/// Sitting on the chair: position, height and heading terms near the chair.
-#[derive(Debug, Clone)]
-pub struct SitReward {
-    cfg: SitRewardConfig,
-}
-
-impl SitReward {
-    /// The term with `cfg`.
-    pub fn new(cfg: SitRewardConfig) -> Self {
-        Self { cfg }
-    }
-}
-
-impl Reward for SitReward {
-    fn name(&self) -> &str {
-        "sit"
-    }
-
-    fn group(&self) -> RewardGroup {
-        RewardGroup::Task
-    }
-
-    fn compute(&self, s: &Snapshot) -> f32 {
-        let Some((seat, chair_yaw)) = platform_top(s, CHAIR) else { return 0.0 };
-        let d_xy = (seat - s.base.pos).xy().norm();
-        if d_xy > self.cfg.near_distance {
-            return 0.0;
-        }
-        let robot_yaw = heading(&s.base.rot);
-        match self.cfg.form {
-            RewardForm::Paper => {
-                let dz = seat.z - s.base.pos.z;
-                let height = match self.cfg.height_term {
-                    HeightTerm::Absolute => (-5.0 * dz.abs()).exp(),
-                    HeightTerm::LiteralSigned => (-5.0 * dz).exp(),
-                };
-                let err = yaw_error(self.cfg.yaw_error, chair_yaw, robot_yaw);
-                (-3.0 * (seat - s.base.pos).norm()).exp() + height + (-0.75 * err.abs()).exp()
-            }
-            RewardForm::Official => {
-                let pc = s.links.pelvis_contact.pos;
-                let far = if d_xy < 0.3 { 1.0 } else { 1.0 - d_xy / self.cfg.near_distance };
-                let height = if d_xy <= 0.3 { (-5.0 * (seat.z - pc.z).abs()).exp() } else { 0.0 };
-                let err = wrap_angle(robot_yaw - chair_yaw);
-                far + (-3.0 * (pc - seat).norm()).exp() + height + (-0.75 * err.abs()).exp()
-            }
-        }
-    }
-}
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use nalgebra::{UnitQuaternion, Vector3};
     use physhsi_core::task::test_support::resting_snapshot;
-    use physhsi_core::task::{ObjectSnapshot, Pose};
-    use physhsi_math::{Quat, Vec3};
+    use physhsi_core::task::{ObjectSnapshot, Pose, Reward};
+    use physhsi_math::Quat;
 
     /// A chair whose seat surface is at (x, y, seat_z), facing +x.
     fn with_chair(mut s: Snapshot, x: f32, y: f32, seat_z: f32) -> Snapshot {
@@ -184,8 +132,8 @@ mod tests {
     #[test]
     fn sit_is_zero_beyond_the_near_distance() {
         let s = with_chair(resting_snapshot(), 0.8, 0.0, 0.45);
-        assert_eq!(SitReward::new(SitRewardConfig::paper()).compute(&s), 0.0);
-        assert_eq!(SitReward::new(SitRewardConfig::official()).compute(&s), 0.0);
+        assert_eq!(sit_reward(&SitRewardConfig::paper()).compute(&s), 0.0);
+        assert_eq!(sit_reward(&SitRewardConfig::official()).compute(&s), 0.0);
     }
 
     #[test]
@@ -194,7 +142,7 @@ mod tests {
         let s = with_chair(resting_snapshot(), 0.3, 0.0, 0.45);
         let dist = (0.3f32 * 0.3 + 0.35 * 0.35).sqrt();
         let want = (-3.0 * dist).exp() + (-5.0f32 * 0.35).exp() + 1.0;
-        close(SitReward::new(SitRewardConfig::paper()).compute(&s), want);
+        close(sit_reward(&SitRewardConfig::paper()).compute(&s), want);
     }
 
     /// The brief's check: which height form rewards sitting. A robot standing next to the chair
@@ -205,8 +153,8 @@ mod tests {
         let standing = with_chair(resting_snapshot(), 0.3, 0.0, seat_z); // pelvis z 0.8
         let mut seated = with_chair(resting_snapshot(), 0.0, 0.0, seat_z);
         seated.base.pos.z = seat_z + 0.1;
-        let absolute = SitReward::new(SitRewardConfig::paper());
-        let literal = SitReward::new(SitRewardConfig {
+        let absolute = sit_reward(&SitRewardConfig::paper());
+        let literal = sit_reward(&SitRewardConfig {
             height_term: HeightTerm::LiteralSigned,
             ..SitRewardConfig::paper()
         });
@@ -216,7 +164,7 @@ mod tests {
         let lit_height_standing = literal.compute(&standing) - ((-3.0 * (0.3f32.hypot(0.35))).exp() + 1.0);
         close(lit_height_standing, 1.75f32.exp());
         // The release, which measures at the pelvis-contact point, also rewards sitting.
-        let release = SitReward::new(SitRewardConfig::official());
+        let release = sit_reward(&SitRewardConfig::official());
         let mut seated_release = seated.clone();
         seated_release.links.pelvis_contact.pos = seated.base.pos - Vec3::new(0.0, 0.0, 0.1);
         let mut standing_release = standing.clone();
@@ -234,13 +182,13 @@ mod tests {
         s.base.rot = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw);
         let dist = (0.2f32 * 0.2 + 0.05 * 0.05).sqrt();
         let want = 1.0 + (-3.0 * dist).exp() + (-5.0f32 * 0.05).exp() + (-0.75 * yaw).exp();
-        close(SitReward::new(SitRewardConfig::official()).compute(&s), want);
+        close(sit_reward(&SitRewardConfig::official()).compute(&s), want);
         // d_xy = 0.5: F = 1 − 0.5/0.7, no height term.
         let mut far = with_chair(resting_snapshot(), 0.5, 0.0, 0.45);
         far.links.pelvis_contact.pos = Vec3::new(0.0, 0.0, 0.5);
         let dist = (0.5f32 * 0.5 + 0.05 * 0.05).sqrt();
         let want = (1.0 - 0.5 / 0.7) + (-3.0 * dist).exp() + 1.0;
-        close(SitReward::new(SitRewardConfig::official()).compute(&far), want);
+        close(sit_reward(&SitRewardConfig::official()).compute(&far), want);
     }
 
     #[test]
@@ -249,9 +197,9 @@ mod tests {
         let mut s = with_chair(resting_snapshot(), -0.3, 0.0, 0.45);
         s.base.rot = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 179f32.to_radians());
         s.objects[0].pose.rot = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), -179f32.to_radians());
-        let wrapped = SitReward::new(SitRewardConfig::paper()).compute(&s);
+        let wrapped = sit_reward(&SitRewardConfig::paper()).compute(&s);
         let literal =
-            SitReward::new(SitRewardConfig { yaw_error: YawError::Literal, ..SitRewardConfig::paper() })
+            sit_reward(&SitRewardConfig { yaw_error: YawError::Literal, ..SitRewardConfig::paper() })
                 .compute(&s);
         let yaw_term_wrapped = (-0.75 * 2f32.to_radians()).exp();
         let yaw_term_literal = (-0.75 * (358f32).to_radians()).exp();

@@ -26,6 +26,7 @@ use physhsi_core::motion::skills::SkillConfig;
 use physhsi_core::sim::DefaultPose;
 use physhsi_core::task::kit::hybrid_rsi::HybridRsi;
 use physhsi_core::task::kit::object_observation::{ObjectPoseObservation, ObjectPositionObservation};
+use physhsi_core::task::kit::overrides::{default_pose_starts, official_style_weight};
 use physhsi_core::task::{BuildContext, ObservationList, SceneSet, Task, TaskBuild, WeightedReward};
 use rewards::{CHAIR, NearTargetReward, StandUpReward, TARGET, TargetReward};
 use std::sync::Arc;
@@ -48,11 +49,8 @@ impl Task for StandUp {
     }
 
     fn default_overrides(&self, profile: Profile) -> Vec<String> {
-        match profile {
-            // The release's standup `amp_coef` (spec, Key numbers).
-            Profile::Official => vec!["learn.reward.style.value=0.35".into()],
-            Profile::Paper => Vec::new(),
-        }
+        // The release's standup `amp_coef`.
+        official_style_weight(profile, 0.35)
     }
 
     fn evaluation_overrides(&self, scenes: SceneSet) -> Vec<String> {
@@ -66,11 +64,9 @@ impl Task for StandUp {
             }
             SceneSet::Full => "{kind = \"square\", offset = [-5.0, 5.0], min_distance = 1.0}".to_string(),
         };
-        vec![
-            "task.rsi.reference_probability=0.0".into(),
-            "env.reset.default_root_velocity=0.0".into(),
-            format!("task.scene.target={target}"),
-        ]
+        let mut sets = default_pose_starts();
+        sets.push(format!("task.scene.target={target}"));
+        sets
     }
 
     fn reference_start_overrides(&self) -> Option<Vec<String>> {

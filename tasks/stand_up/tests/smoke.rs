@@ -2,30 +2,15 @@
 //! task says (seated on the chair in the seated default pose, or in a stable sitting pose), a
 //! small training run logs finite task terms, and the evaluation runs and grades episodes.
 
-use physhsi_core::Profile;
-use physhsi_core::config::parse_set;
 use physhsi_core::learn::env::VecEnv;
-use physhsi_core::run::eval::{EvalPlan, evaluate};
-use physhsi_core::run::train::{TrainPlan, latest_checkpoint, train};
+use physhsi_core::run::smoke::{smoke_evaluation, smoke_settings, smoke_train};
 use physhsi_core::run::{RunSettings, build_task};
 use physhsi_core::sim::DefaultPose;
-use physhsi_core::task::{SceneSet, Task};
 use physhsi_task_stand_up::StandUp;
 use physhsi_task_stand_up::rewards::{CHAIR, TARGET};
 
 fn settings(extra: &[&str]) -> RunSettings {
-    let base = [
-        "env.num_envs=8",
-        "learn.steps_per_env=8",
-        "learn.ppo.minibatches=2",
-        "learn.ppo.epochs=1",
-        "learn.networks.actor_hidden=[32, 32]",
-        "learn.networks.critic_hidden=[32, 32]",
-        "learn.amp.hidden=[32, 32]",
-        "learn.save_every=4",
-    ];
-    let sets: Vec<_> = base.iter().chain(extra).map(|s| parse_set(s).unwrap()).collect();
-    RunSettings::build(&StandUp, Profile::Paper, None, &sets).unwrap()
+    smoke_settings(&StandUp, extra)
 }
 
 /// Default starts sit on the chair: pelvis above the seat, seated joint targets, the goal 1–7 m
@@ -70,17 +55,7 @@ fn default_starts_are_seated_on_the_chair_with_a_goal_away_from_it() {
 fn stand_up_trains_and_evaluates() {
     let Some(assets) = physhsi_assets::for_test("stand_up_trains_and_evaluates") else { return };
     let dir = tempfile::tempdir().unwrap();
-    let plan = TrainPlan {
-        out_dir: dir.path().to_path_buf(),
-        iterations: Some(4),
-        resume: None,
-        warm_start: None,
-        time_limit: None,
-        record: None,
-    };
-    train(&StandUp, settings(&[]), &assets, &plan).unwrap();
-    let log = std::fs::read_to_string(dir.path().join("train.jsonl")).unwrap();
-    let rows: Vec<serde_json::Value> = log.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    let rows = smoke_train(&StandUp, &assets, dir.path(), 4, &[]).unwrap();
     assert_eq!(rows.len(), 4);
     for row in &rows {
         let terms = row["reward_terms"].as_object().expect("reward_terms");
@@ -92,22 +67,7 @@ fn stand_up_trains_and_evaluates() {
         let standup = terms["standup"].as_f64().unwrap();
         assert!(standup > 0.05 && standup <= 1.0, "standup {standup}");
     }
-    let eval_plan = EvalPlan {
-        checkpoint: latest_checkpoint(dir.path()).expect("a checkpoint"),
-        episodes: 4,
-        seeds: 1,
-        scenes: "in_distribution".into(),
-        starts: "default".into(),
-        out_dir: dir.path().join("eval"),
-        record: None,
-    };
-    let sets: Vec<String> = StandUp
-        .evaluation_overrides(SceneSet::InDistribution)
-        .into_iter()
-        .chain(["task.episode_length_s=0.5".to_string()])
-        .collect();
-    let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
-    let report = evaluate(&StandUp, "stand_up", settings(&sets), &assets, &eval_plan).unwrap();
+    let report = smoke_evaluation(&StandUp, "stand_up", &assets, dir.path(), 4, 0.5).unwrap();
     assert_eq!(report.end_reasons.values().sum::<usize>(), 4);
     assert_eq!(report.reference_start_episodes, 0);
     // Half a second from a seated start never reaches a goal 4–6 m away.

@@ -50,6 +50,13 @@ pub struct ApproachConfig {
     pub near_distance: f32,
 }
 
+impl ApproachConfig {
+    /// r_loco of `form` with its usual weights ([`ApproachWeights::of_form`]).
+    pub fn of_form(form: RewardForm, yaw_error: YawError, target_speed: f32, near_distance: f32) -> Self {
+        Self { form, weights: ApproachWeights::of_form(form), yaw_error, target_speed, near_distance }
+    }
+}
+
 /// r_loco toward the object called `target` (0 when the scene has none).
 #[derive(Debug, Clone)]
 pub struct ApproachReward {

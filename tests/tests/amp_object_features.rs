@@ -1,6 +1,6 @@
-//! The discriminator's view of sit_down (issue 7, F1 and F9): the env computes the same
-//! features as the motion library for the same state, and the object feature does not tell
-//! reference from policy windows by itself.
+//! The discriminator's view of the object tasks (issue 7, F1 and F9): the env computes the same
+//! features as the motion library for the same state (sit_down), and for sit_down and lie_down
+//! in both profiles the object feature does not tell reference from policy windows by itself.
 
 use physhsi_core::Profile;
 use physhsi_core::config::parse_set;
@@ -9,8 +9,10 @@ use physhsi_core::learn::env::VecEnv;
 use physhsi_core::learn::linalg::Matrix;
 use physhsi_core::motion::features::AmpLayout;
 use physhsi_core::run::{RunSettings, build_task};
-use physhsi_core::sim::{G1Model, ModelOptions, RobotStateWrite, World};
+use physhsi_core::sim::{G1Model, ModelOptions, World};
+use physhsi_core::task::reset::exact_state;
 use physhsi_core::task::{NUM_JOINTS, Task};
+use physhsi_task_lie_down::LieDown;
 use physhsi_task_sit_down::SitDown;
 use rand::SeedableRng;
 
@@ -50,20 +52,7 @@ fn env_features_equal_the_motion_library_features_of_the_same_state() {
         let t = lib.sample_time(&mut rng, clip);
         let state = lib.state(clip, t, true);
         let want = state.features(&layout);
-        let mut q = [0.0; NUM_JOINTS];
-        let mut qd = [0.0; NUM_JOINTS];
-        q.copy_from_slice(&state.joint_pos);
-        qd.copy_from_slice(&state.joint_vel);
-        world
-            .write_robot_state(&RobotStateWrite {
-                root_pos: state.root_pos,
-                root_rot: state.root_rot,
-                lin_vel: state.lin_vel,
-                ang_vel: state.ang_vel,
-                q,
-                qd,
-            })
-            .unwrap();
+        world.write_robot_state(&exact_state(&state)).unwrap();
         let snap = capture(&world, &StepMemory::at_reset(&world), 0);
         let mut got = vec![0.0; layout.dim()];
         frame_features(&layout, &snap, state.object, None, &mut got).unwrap();
@@ -125,23 +114,20 @@ fn threshold_accuracy(a: &[f32], b: &[f32]) -> f32 {
     best
 }
 
-/// F1, for both profiles' layouts: the object feature of reference windows and of the policy's
-/// windows at the start of training (its reset distribution) share their ranges, and a single
-/// threshold on the horizontal object distance tells them apart for at most 70 % of windows
-/// (measured with the clamp: 63 %; without it the loco clips' fake targets lie 10–13 m away and
-/// no training chair beyond 7.1 m, so one threshold at 8 m separates ≈ 79 %).
-#[test]
-fn reference_and_policy_object_features_overlap() {
+/// F1, for both profiles' layouts of `task`: the object feature of reference windows and of the
+/// policy's windows at the start of training (its reset distribution) share their ranges, and a
+/// single threshold on the horizontal object distance tells them apart for at most 70 % of
+/// windows. `radius` is the layouts' clamp.
+fn object_features_overlap(task: &dyn Task, layouts: [(Profile, AmpLayout); 2], radius: f32) {
     let Some(assets) = physhsi_assets::for_test("reference_and_policy_object_features_overlap") else {
         return;
     };
-    for profile in [Profile::Paper, Profile::Official] {
-        let mut s = settings(profile, &["env.num_envs=256", "env.threads=1"]);
-        let mut built = build_task(&SitDown, &mut s, &assets).unwrap();
-        let layout = match profile {
-            Profile::Paper => AmpLayout::PAPER_SIT_DOWN,
-            Profile::Official => AmpLayout::SIT_DOWN,
-        };
+    for (profile, layout) in layouts {
+        let sets: Vec<_> =
+            ["env.num_envs=256", "env.threads=1"].iter().map(|s| parse_set(s).unwrap()).collect();
+        let mut s = RunSettings::build(task, profile, None, &sets).unwrap();
+        let mut built = build_task(task, &mut s, &assets).unwrap();
+        assert_eq!(built.env.spec().amp_obs.as_ref().map(|a| a.dim()), Some(10 * layout.dim()));
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
         let reference = built.expert.as_mut().unwrap().sample(2048, &mut rng).unwrap();
         let n = built.env.num_envs();
@@ -155,7 +141,10 @@ fn reference_and_policy_object_features_overlap() {
         let dist = |v: &[[f32; 3]]| v.iter().map(|p| p[0].hypot(p[1])).collect::<Vec<f32>>();
         let (dr, dp) = (dist(&reference), dist(&policy));
         let max = |v: &[f32]| v.iter().copied().fold(0.0f32, f32::max);
-        assert!(max(&dr) <= 0.7 + 1e-4 && max(&dp) <= 0.7 + 1e-4, "{profile:?}: distances beyond the clamp");
+        assert!(
+            max(&dr) <= radius + 1e-4 && max(&dp) <= radius + 1e-4,
+            "{profile:?}: distances beyond the clamp"
+        );
         for k in 0..3 {
             let lo = |v: &[[f32; 3]]| v.iter().map(|p| p[k]).fold(f32::INFINITY, f32::min);
             let hi = |v: &[[f32; 3]]| v.iter().map(|p| p[k]).fold(f32::NEG_INFINITY, f32::max);
@@ -178,4 +167,20 @@ fn reference_and_policy_object_features_overlap() {
         println!("{profile:?}: a threshold on the object distance separates {:.1} % of windows", 100.0 * acc);
         assert!(acc <= 0.7, "{profile:?}: the object distance alone separates {acc} of the windows");
     }
+}
+
+/// sit_down, clamped at 0.7 m (measured with the clamp: 63 %; without it the loco clips' fake
+/// targets lie 10–13 m away and no training chair beyond 7.1 m, so one threshold at 8 m
+/// separates ≈ 79 %).
+#[test]
+fn reference_and_policy_object_features_overlap() {
+    let layouts = [(Profile::Paper, AmpLayout::PAPER_SIT_DOWN), (Profile::Official, AmpLayout::SIT_DOWN)];
+    object_features_overlap(&SitDown, layouts, 0.7);
+}
+
+/// lie_down, clamped at 1.5 m.
+#[test]
+fn lie_down_reference_and_policy_object_features_overlap() {
+    let layouts = [(Profile::Paper, AmpLayout::PAPER_LIE_DOWN), (Profile::Official, AmpLayout::LIE_DOWN)];
+    object_features_overlap(&LieDown, layouts, 1.5);
 }
