@@ -52,7 +52,7 @@ fn lie_down_trains_and_evaluates() {
     let clips = ["task.rsi.reference_probability=1.0", "task.rsi.loco_weight=0.0"];
     let rows = smoke_train(&LieDown, &assets, dir.path(), 4, &clips).unwrap();
     assert_eq!(rows.len(), 4);
-    let mut sit = 0.0;
+    let (mut sit, mut lie, mut stage) = (0.0, 0.0, 0.0);
     for row in &rows {
         let terms = row["reward_terms"].as_object().expect("reward_terms");
         for name in ["loco", "sit", "lie"] {
@@ -60,9 +60,14 @@ fn lie_down_trains_and_evaluates() {
             assert!(v.is_finite(), "reward term {name} = {v} in {row}");
         }
         sit += terms["sit"].as_f64().unwrap();
+        lie += terms["lie"].as_f64().unwrap();
+        stage += row["info"]["lying_stage"].as_f64().unwrap();
     }
-    // Clip starts begin next to or on the bed: r_sit is earned.
+    // Clip starts begin next to or on the bed: r_sit is earned, and the starts past a clip's
+    // seated moment begin in the lying stage, which the env hands to the reward terms
+    // (`Snapshot::stage`): the lying terms are earned too.
     assert!(sit > 0.0, "no r_sit in {rows:?}");
+    assert!(stage > 0.0 && lie > 0.0, "lying stage {stage}, lying terms {lie}");
     let report = smoke_evaluation(&LieDown, "lie_down", &assets, dir.path(), 4, 0.5).unwrap();
     assert_eq!(report.end_reasons.values().sum::<usize>(), 4);
     assert_eq!(report.reference_start_episodes, 0);
