@@ -372,10 +372,10 @@ struct TruePoses<'a>(&'a mut dyn TaskEnv);
 
 impl ObjectSource for TruePoses<'_> {
     fn estimates(&mut self, s: &Snapshot, _: &mut dyn rand::RngCore) -> Vec<ObjectEstimate> {
-        let names: Vec<String> = self.0.observed_objects().into_iter().map(|(n, _)| n.to_string()).collect();
-        names
-            .iter()
-            .map(|n| match s.object(n) {
+        self.0
+            .observed_objects()
+            .into_iter()
+            .map(|(name, _)| match s.object(name) {
                 Some(o) => estimate_in_base(s, &o.pose, EstimateState::Fine, 0.0),
                 None => estimate_in_base(s, &s.links.torso, EstimateState::Masked, 0.0),
             })

@@ -58,6 +58,12 @@ pub fn noisy_joints(base: &[f32], world: &World, half: f32, soft: f32, rng: &mut
     q
 }
 
+/// The release's default start of the standing tasks (spec §1.3): the pelvis `height` above the
+/// env origin, facing −x (yaw 180°).
+pub fn default_root(height: f32) -> (Vec3, Quat) {
+    (Vec3::new(0.0, 0.0, height), physhsi_motion::objects::yaw_quat(std::f32::consts::PI))
+}
+
 /// The default reset state: pelvis at `root_pos` with `root_rot`, the world's default pose.
 pub fn default_state(
     world: &World,

@@ -10,7 +10,7 @@ use physhsi_core::sim::{ObjectId, RobotStateWrite, World};
 use physhsi_core::task::kit::hybrid_rsi::HybridRsi;
 use physhsi_core::task::kit::object_mask::StaticObjectMask;
 use physhsi_core::task::kit::placement::ClipRelative;
-use physhsi_core::task::reset::{ResetConfig, default_state, reference_state};
+use physhsi_core::task::reset::{ResetConfig, default_root, default_state, reference_state};
 use physhsi_core::task::{Mask, SceneSet, Snapshot, TaskEnv, Termination};
 use physhsi_math::{Quat, Vec3, heading, wrap_angle};
 use rand::Rng;
@@ -24,11 +24,6 @@ pub const INFO_NAMES: [&str; 2] = ["bed_distance", "lying_stage"];
 /// the release's box, but the robot's collision shapes are boxes, not its hulls (as stand_up's
 /// seated starts, whose limit this is).
 const MAX_START_LIFT_M: f32 = 0.3;
-
-/// The robot's default start: pelvis above the origin, facing −x (the release's yaw 180°).
-fn default_root(height: f32) -> (Vec3, Quat) {
-    (Vec3::new(0.0, 0.0, height), yaw_quat(std::f32::consts::PI))
-}
 
 /// The reference motions and how resets use them.
 pub struct Motion {
@@ -135,8 +130,7 @@ fn in_distribution_bed(
 ) -> Option<BedPlacement> {
     let skill = motion.lie_skill?;
     let lib = motion.rsi.lib();
-    let clips: Vec<usize> =
-        lib.clips().iter().enumerate().filter(|(_, c)| c.skill == skill).map(|(i, _)| i).collect();
+    let clips = &lib.skills().get(skill)?.clips;
     let clip = *clips.get(rng.random_range(0..clips.len().max(1)))?;
     let relation = ClipRelative::of_clip(lib, clip, 0.0, 0.0)?;
     let (point, yaw) = relation.place(robot_pos, robot_rot);

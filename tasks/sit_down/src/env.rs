@@ -9,7 +9,7 @@ use physhsi_core::task::kit::hybrid_rsi::HybridRsi;
 use physhsi_core::task::kit::object_mask::StaticObjectMask;
 use physhsi_core::task::kit::placement::{ClipRelative, platform_pose, platform_top};
 use physhsi_core::task::kit::random::uniform;
-use physhsi_core::task::reset::{ResetConfig, default_state, reference_state};
+use physhsi_core::task::reset::{ResetConfig, default_root, default_state, reference_state};
 use physhsi_core::task::{Mask, SceneSet, Snapshot, TaskEnv, Termination};
 use physhsi_math::{Quat, Vec3, heading, wrap_angle};
 use rand::Rng;
@@ -19,11 +19,6 @@ use std::sync::Arc;
 /// Info values sit_down reports every step (success and the start kind are reported per
 /// episode through [`TaskEnv::success`] and [`TaskEnv::started_from_reference`]).
 pub const INFO_NAMES: [&str; 1] = ["chair_distance"];
-
-/// The robot's default start: pelvis above the origin, facing −x (the release's yaw 180°).
-fn default_root(height: f32) -> (Vec3, Quat) {
-    (Vec3::new(0.0, 0.0, height), Quat::from_axis_angle(&nalgebra::Vector3::z_axis(), std::f32::consts::PI))
-}
 
 /// The reference motions and how resets use them.
 pub struct Motion {
@@ -82,8 +77,7 @@ fn in_distribution_chair(
 ) -> Option<(ChairPlacement, (usize, f32))> {
     let skill = motion.sit_skill?;
     let lib = motion.rsi.lib();
-    let clips: Vec<usize> =
-        lib.clips().iter().enumerate().filter(|(_, c)| c.skill == skill).map(|(i, _)| i).collect();
+    let clips = &lib.skills().get(skill)?.clips;
     let clip = *clips.get(rng.random_range(0..clips.len().max(1)))?;
     let time = uniform(rng, cfg.scene.clip_phase).clamp(0.0, 1.0) * lib.duration(clip);
     let relation = ClipRelative::of_clip(lib, clip, time, cfg.scene.min_distance)?;
