@@ -14,6 +14,7 @@
 pub mod cli;
 pub mod config;
 pub mod data;
+pub mod deploy;
 pub mod env;
 pub mod observe;
 pub mod profile;

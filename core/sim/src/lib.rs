@@ -22,6 +22,6 @@ pub use model::{
 };
 pub use randomization::{DomainRandomization, EpisodeParams, OffsetMode, Range};
 pub use world::{
-    BlowUp, LIFT_TOLERANCE_M, ObjectId, ObjectState, RobotState, RobotStateWrite, ShapeInstance, ShapeKind,
-    StepHealth, World,
+    BlowUp, LIFT_TOLERANCE_M, MotorCommand, ObjectId, ObjectState, RobotState, RobotStateWrite,
+    ShapeInstance, ShapeKind, StepHealth, World,
 };

@@ -4,6 +4,7 @@
 //! task name, whose message lists the registered tasks).
 
 mod bench;
+mod robot;
 mod run_task;
 
 use physhsi_files::say;
@@ -52,6 +53,9 @@ pub enum Command {
     /// Trained policies: export the inference-only part of a checkpoint, describe a policy.
     #[command(subcommand)]
     Policy(PolicyCommand),
+    /// The simulated robot for deploy rehearsals.
+    #[command(subcommand)]
+    Robot(robot::RobotCommand),
 }
 
 /// `physhsi policy …`.
@@ -122,7 +126,9 @@ fn is_closed_pipe(err: &anyhow::Error) -> bool {
 }
 
 fn init_logging(filter: &str) {
-    let filter = tracing_subscriber::EnvFilter::try_new(filter)
+    // dust_dds reports every received sample at info level.
+    let filter = format!("{filter},dust_dds=warn");
+    let filter = tracing_subscriber::EnvFilter::try_new(&filter)
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
     use std::io::IsTerminal;
     let _ = tracing_subscriber::fmt()
@@ -138,6 +144,7 @@ fn execute(command: Command) -> anyhow::Result<()> {
         Command::Run(args) => run_task::run(args),
         Command::Config(args) => run_task::print_config(args),
         Command::Bench(b) => bench::run(b),
+        Command::Robot(r) => robot::run(r),
         Command::Data(d) => d.run(),
         Command::Perception(p) => p.run(),
         Command::Assets(a) => check_assets(a),

@@ -1,5 +1,6 @@
 //! `physhsi run <task> --mode …` and `physhsi config <task>`.
 
+use crate::run::deploy::{DeployPlan, RobotChoice, deploy};
 use crate::run::eval::{EvalPlan, evaluate};
 use crate::run::train::{POLICY_FILE, RecordPlan, TrainPlan, latest_checkpoint, train};
 use crate::run::{ConfigLayers, RunSettings};
@@ -7,7 +8,10 @@ use crate::task::{SceneSet, find_task};
 use clap::{Args, ValueEnum};
 use physhsi_assets::Assets;
 use physhsi_files::say;
+use physhsi_robot::DdsConfig;
 use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// What to do with the task.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -18,6 +22,17 @@ pub enum Mode {
     Eval,
     /// Run a checkpoint on the robot interface at 50 Hz.
     Deploy,
+}
+
+/// The robot `--mode deploy` drives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum DeployRobot {
+    /// A robot over DDS (a G1, or `physhsi robot sim`).
+    Dds,
+    /// The simulated robot served over DDS by this process.
+    Rehearsal,
+    /// The simulated robot in process, without DDS.
+    LockStep,
 }
 
 /// Where evaluation episodes start.
@@ -94,9 +109,10 @@ pub struct RunArgs {
     /// newest checkpoint in the output folder, else the shipped `models/<task>/policy.bin`).
     #[arg(long)]
     pub checkpoint: Option<PathBuf>,
-    /// Evaluation: episodes per seed (the paper's protocol uses 1000).
-    #[arg(long, default_value_t = 200)]
-    pub episodes: usize,
+    /// Evaluation: episodes per seed (default 200; the paper's protocol uses 1000). Deploy:
+    /// episodes to run (default 1).
+    #[arg(long)]
+    pub episodes: Option<usize>,
     /// Evaluation: number of seeds.
     #[arg(long, default_value_t = 5)]
     pub seeds: usize,
@@ -111,6 +127,18 @@ pub struct RunArgs {
     /// records, by default to `<eval folder>/episodes.mcap`.
     #[arg(long)]
     pub record: Option<PathBuf>,
+    /// Deploy: the robot — `dds` (a G1, or `physhsi robot sim` in another process),
+    /// `rehearsal` (the simulated robot served over DDS by this process) or `lock-step` (the
+    /// simulated robot in process, no DDS, faster than real time).
+    #[arg(long, value_enum, default_value_t = DeployRobot::Dds)]
+    pub robot: DeployRobot,
+    /// Deploy: the network interface DDS uses (`eth0` on the G1's wired network; `lo` for a
+    /// rehearsal; default: every interface, or `lo` with `--robot rehearsal`).
+    #[arg(long)]
+    pub interface: Option<String>,
+    /// Deploy: the DDS domain (the Unitree SDK uses 0).
+    #[arg(long, default_value_t = 0)]
+    pub domain: i32,
     /// Number of environments recorded (default: 1 in training, 4 in evaluation).
     #[arg(long)]
     pub record_envs: Option<usize>,
@@ -146,7 +174,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
     if let Some(seed) = args.seed {
         extra.push(format!("learn.seed={seed}"));
     }
-    if args.mode == Mode::Eval {
+    if matches!(args.mode, Mode::Eval | Mode::Deploy) {
         let registration = find_task(&args.source.task)?;
         let task = (registration.make)();
         extra.extend(task.evaluation_overrides(args.scenes));
@@ -209,7 +237,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
             };
             let plan = EvalPlan {
                 checkpoint,
-                episodes: args.episodes,
+                episodes: args.episodes.unwrap_or(200),
                 seeds: args.seeds,
                 scenes: args.scenes.as_str().to_string(),
                 starts: args.starts.as_str().to_string(),
@@ -220,10 +248,49 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
             say!("{}", serde_json::to_string_pretty(&report)?);
             Ok(())
         }
-        Mode::Deploy => anyhow::bail!(
-            "--mode deploy is not available yet: the deployment runtime has not been built (no issue covers it yet)"
-        ),
+        Mode::Deploy => {
+            let checkpoint = match args.checkpoint.clone() {
+                Some(c) => c,
+                None => shipped_policy(&args.source.task).ok_or_else(|| {
+                    anyhow::anyhow!(
+                        "--mode deploy needs --checkpoint: there is no shipped models/{}/{POLICY_FILE}",
+                        args.source.task
+                    )
+                })?,
+            };
+            let dds = |default: Option<&str>| DdsConfig {
+                domain_id: args.domain,
+                interface: args.interface.clone().or(default.map(str::to_string)),
+            };
+            let robot = match args.robot {
+                DeployRobot::Dds => RobotChoice::Dds(dds(None)),
+                DeployRobot::Rehearsal => RobotChoice::Rehearsal(dds(Some("lo"))),
+                DeployRobot::LockStep => RobotChoice::LockStep,
+            };
+            let plan = DeployPlan {
+                checkpoint,
+                robot,
+                episodes: args.episodes.unwrap_or(1),
+                out_dir: out_dir.join("deploy"),
+            };
+            let stop = operator_stop()?;
+            let report = deploy(&*task, &args.source.task, &settings, &assets, &plan, &stop)?;
+            say!("{}", serde_json::to_string_pretty(&report)?);
+            Ok(())
+        }
     }
+}
+
+/// The operator's stop: Ctrl-C sets it.
+fn operator_stop() -> anyhow::Result<Arc<AtomicBool>> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    ctrlc::set_handler(move || {
+        tracing::warn!("operator stop (Ctrl-C): damping");
+        flag.store(true, Ordering::Release);
+    })
+    .map_err(|e| anyhow::anyhow!("installing the Ctrl-C handler: {e}"))?;
+    Ok(stop)
 }
 
 /// The policy shipped in the repository for `task` (`models/<task>/policy.bin`), looked up from

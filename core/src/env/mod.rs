@@ -13,12 +13,13 @@ mod capture;
 mod config;
 mod expert;
 mod slot;
+pub(crate) use slot::Perceived;
 
 /// The reset helpers live with the task API ([`crate::task::reset`]); re-exported here for task
 /// crates written against the earlier layout.
 pub use crate::task::reset::{ResetConfig, default_state, reference_state};
 pub use amp::frame_features;
-pub use capture::{StepMemory, capture};
+pub use capture::{StepMemory, capture, remember};
 pub use config::EnvConfig;
 pub use expert::MotionExpert;
 

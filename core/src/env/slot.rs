@@ -352,7 +352,7 @@ impl Slot {
 
 /// The actor's objects: each through the task's perception mask; an object missing from the
 /// scene is reported masked.
-struct Perceived<'a>(&'a mut dyn TaskEnv);
+pub(crate) struct Perceived<'a>(pub(crate) &'a mut dyn TaskEnv);
 
 impl ObjectSource for Perceived<'_> {
     fn estimates(&mut self, s: &Snapshot, noise: &mut dyn rand::RngCore) -> Vec<ObjectEstimate> {

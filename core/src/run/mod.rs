@@ -3,6 +3,7 @@
 pub mod bench;
 mod build;
 pub mod curves;
+pub mod deploy;
 pub mod eval;
 pub mod milestones;
 mod settings;

@@ -7,6 +7,7 @@
 //! reward composition, seed, iterations) and `task` (the task's own keys).
 
 use crate::config::{self, ConfigError};
+use crate::deploy::DeployConfig;
 use crate::env::EnvConfig;
 use crate::profile::Profile;
 use crate::rewards::{RegularizationConfig, TrackingConfig};
@@ -59,6 +60,8 @@ pub struct RunSettings {
     pub tracking: TrackingConfig,
     /// Learner.
     pub learn: LearnConfig,
+    /// Deployment runtime.
+    pub deploy: DeployConfig,
     /// The task's own section, for [`Task::build`].
     pub task: Table,
     /// The whole effective table (printed, stored in checkpoints and recordings).
@@ -89,6 +92,7 @@ pub fn default_table(task: &dyn Task, profile: Profile) -> Result<Table, ConfigE
     );
     t.insert("rewards".into(), Value::Table(rewards));
     t.insert("learn".into(), Value::Table(config::to_table("learn", &LearnConfig::for_profile(profile))?));
+    t.insert("deploy".into(), Value::Table(config::to_table("deploy", &DeployConfig::default())?));
     let task_table = task
         .default_config(profile)
         .map_err(|e| ConfigError::Invalid { section: "task".into(), message: e.to_string() })?;
@@ -121,6 +125,7 @@ impl RunSettings {
             regularization: config::section(&rewards, "regularization")?,
             tracking: config::section(&rewards, "tracking")?,
             learn: config::section(&effective, "learn")?,
+            deploy: config::section(&effective, "deploy")?,
             task: config::section(&effective, "task")?,
             effective,
         })

@@ -186,7 +186,7 @@ impl TaskBuild {
 }
 
 /// The task observation of a task that has none.
-struct NoTaskObservation;
+pub(crate) struct NoTaskObservation;
 
 impl Observation for NoTaskObservation {
     fn schema(&self) -> ObsSchema {

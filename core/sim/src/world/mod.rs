@@ -31,6 +31,33 @@ use rapier3d::prelude::*;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::Arc;
 
+/// A command to every motor, as the G1's low-level interface takes it (our joint order).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MotorCommand {
+    /// Position targets q* (rad).
+    pub q: JointArray,
+    /// Velocity targets q̇* (rad/s).
+    pub dq: JointArray,
+    /// Position gains (N·m/rad); 0 for a damped or disabled motor.
+    pub kp: JointArray,
+    /// Velocity gains (N·m·s/rad).
+    pub kd: JointArray,
+    /// Feed-forward torques (N·m).
+    pub tau: JointArray,
+}
+
+impl MotorCommand {
+    /// Every motor disabled: no torque.
+    pub fn disabled() -> Self {
+        let z = [0.0; NUM_JOINTS];
+        Self { q: z, dq: z, kp: z, kd: z, tau: z }
+    }
+
+    fn is_finite(&self) -> bool {
+        [&self.q, &self.dq, &self.kp, &self.kd, &self.tau].iter().all(|a| a.iter().all(|v| v.is_finite()))
+    }
+}
+
 /// One environment.
 pub struct World {
     model: Arc<G1Model>,
@@ -215,25 +242,57 @@ impl World {
     /// One control step: `decimation` substeps with the PD torque recomputed on each from the
     /// delayed scaled action `action_scale · action`.
     pub fn step(&mut self, action: &JointArray) -> StepHealth {
-        if let Some(b) = self.blown {
-            return StepHealth::BlownUp(b);
-        }
-        if let Some(i) = action.iter().position(|a| !a.is_finite()) {
+        if let Some(i) = action.iter().position(|a| !a.is_finite())
+            && self.blown.is_none()
+        {
             tracing::warn!(joint = i, value = action[i], "non-finite action");
             return self.mark(BlowUp::NonFinite);
         }
         let scaled: JointArray = std::array::from_fn(|i| self.cfg.action_scale * action[i]);
+        self.substeps(self.cfg.decimation, |w, q, qd, tau, tau_raw| {
+            w.delay.push(scaled);
+            let target = *w.delay.delayed(w.params.action_delay);
+            w.gains.torques(&w.params, &target, q, qd, tau, tau_raw);
+        })
+    }
+
+    /// `substeps` physics steps driven the way the G1's motor drivers are: on each, motor `j`
+    /// applies τ = kp·(q* − q) + kd·(q̇* − q̇) + τ_ff from `cmd`, clipped to its effort limit
+    /// (no action scale, delay buffer or episode gain factors: the command is what the robot's
+    /// low-level interface receives). The simulated robot of the deploy rehearsal steps with it.
+    pub fn step_motors(&mut self, cmd: &MotorCommand, substeps: usize) -> StepHealth {
+        if !cmd.is_finite() && self.blown.is_none() {
+            tracing::warn!("non-finite motor command");
+            return self.mark(BlowUp::NonFinite);
+        }
+        self.substeps(substeps, |w, q, qd, tau, tau_raw| {
+            for j in 0..NUM_JOINTS {
+                let raw = cmd.kp[j] * (cmd.q[j] - q[j]) + cmd.kd[j] * (cmd.dq[j] - qd[j]) + cmd.tau[j];
+                tau_raw[j] = raw;
+                tau[j] = raw.clamp(-w.gains.effort[j], w.gains.effort[j]);
+            }
+        })
+    }
+
+    /// Runs `n` physics substeps, each with the torques `torques(world, q, q̇, τ, τ_raw)` writes,
+    /// checking the state before each and the contacts after the last.
+    fn substeps(
+        &mut self,
+        n: usize,
+        mut torques: impl FnMut(&mut Self, &JointArray, &JointArray, &mut JointArray, &mut JointArray),
+    ) -> StepHealth {
+        if let Some(b) = self.blown {
+            return StepHealth::BlownUp(b);
+        }
         self.max_abs_tau = [0.0; NUM_JOINTS];
-        for _ in 0..self.cfg.decimation {
+        for _ in 0..n {
             if let Some(b) = self.check_before_substep() {
                 return self.mark(b);
             }
-            self.delay.push(scaled);
-            let target = *self.delay.delayed(self.params.action_delay);
             let (q, qd) = self.joint_state();
             let mut tau = [0.0; NUM_JOINTS];
             let mut tau_raw = [0.0; NUM_JOINTS];
-            self.gains.torques(&self.params, &target, &q, &qd, &mut tau, &mut tau_raw);
+            torques(self, &q, &qd, &mut tau, &mut tau_raw);
             self.tau_raw = tau_raw;
             self.apply_torques(&tau);
             for (m, t) in self.max_abs_tau.iter_mut().zip(&tau) {

@@ -1,0 +1,94 @@
+//! Interoperability with CycloneDDS, the DDS the Unitree SDK runs on: an independent CycloneDDS
+//! participant (`tools/dds/cyclone_peer.py`, the `cyclonedds` Python package) plays the robot
+//! on the loopback interface of a private network namespace ([`physhsi_robot::isolation`]). It publishes `LowState_`, whose CRC we check with ours, and
+//! receives our `LowCmd_`, whose CRC it checks with its own implementation.
+//!
+//! Skipped with a notice when `python3 -c "import cyclonedds"` fails, unless
+//! `PHYSHSI_REQUIRE_CYCLONEDDS=1` (which `.ci/run` sets after installing the package).
+
+use physhsi_robot::{ControllerEndpoint, DdsConfig, LowCmd, low_cmd_crc, low_state_crc};
+use std::path::PathBuf;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+const TEST_DOMAIN: i32 = 43;
+
+fn peer_script() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tools/dds/cyclone_peer.py")
+}
+
+fn cyclonedds_available() -> bool {
+    Command::new("python3")
+        .args(["-c", "import cyclonedds"])
+        .stderr(Stdio::null())
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false)
+}
+
+/// The command the peer expects: motor k enabled with q = 0.01 k, kp = 100 + k, kd = 2.
+fn expected_command() -> LowCmd {
+    let mut cmd = LowCmd { mode_machine: 5, ..LowCmd::default() };
+    for (k, m) in cmd.motor_cmd.iter_mut().enumerate().take(29) {
+        m.mode = 1;
+        m.q = 0.01 * k as f32;
+        m.kp = 100.0 + k as f32;
+        m.kd = 2.0;
+    }
+    cmd.crc = low_cmd_crc(&cmd);
+    cmd
+}
+
+#[test]
+fn a_cyclonedds_robot_reads_our_commands_and_we_read_its_state() {
+    if physhsi_robot::isolation::rerun_isolated("a_cyclonedds_robot_reads_our_commands_and_we_read_its_state")
+    {
+        return;
+    }
+    if !cyclonedds_available() {
+        assert!(
+            std::env::var("PHYSHSI_REQUIRE_CYCLONEDDS").as_deref() != Ok("1"),
+            "PHYSHSI_REQUIRE_CYCLONEDDS=1 but python3 cannot import cyclonedds (pip install cyclonedds)"
+        );
+        eprintln!(
+            "NOTICE: skipping the CycloneDDS interoperability test: python3 has no `cyclonedds` package"
+        );
+        return;
+    }
+    let mut peer = Command::new("python3")
+        .arg(peer_script())
+        .args(["--domain", &TEST_DOMAIN.to_string(), "--seconds", "30", "--need", "20"])
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("starting the CycloneDDS peer");
+    let controller =
+        ControllerEndpoint::open(&DdsConfig { domain_id: TEST_DOMAIN, interface: Some("lo".into()) })
+            .unwrap();
+    let cmd = expected_command();
+    let (mut states, mut crc_ok) = (0, 0);
+    let start = Instant::now();
+    let status = loop {
+        controller.send_command(cmd.clone()).unwrap();
+        if let Some(s) = controller.take_state() {
+            states += 1;
+            if low_state_crc(&s) == s.crc && s.mode_machine == 5 && (s.motor_state[3].q - 0.06).abs() < 1e-6 {
+                crc_ok += 1;
+            }
+        }
+        if let Some(status) = peer.try_wait().unwrap() {
+            break status;
+        }
+        if start.elapsed() > Duration::from_secs(40) {
+            let _ = peer.kill();
+            panic!("the CycloneDDS peer did not finish in 40 s");
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    };
+    let mut report = String::new();
+    std::io::Read::read_to_string(peer.stdout.as_mut().unwrap(), &mut report).unwrap();
+    assert!(status.success(), "the CycloneDDS peer reports: {report}");
+    assert!(
+        states > 0 && crc_ok == states,
+        "{crc_ok} of {states} LowState_ from CycloneDDS passed our CRC check"
+    );
+}

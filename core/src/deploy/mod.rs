@@ -1,0 +1,25 @@
+//! The deployment runtime: a trained policy on a G1 (or the simulated one) at 50 Hz.
+//!
+//! - [`robot`]: what the runtime exchanges with a robot, independent of the transport;
+//! - [`input`]: the actor's input from the robot's state, with training's builder;
+//! - [`runtime`]: the control loop, its start-up sequence and the safety triggers ([`safety`])
+//!   checked every tick, with a [`watchdog`] beside it;
+//! - [`clock`], [`timing`]: the loop's clock and tick statistics;
+//! - [`record`]: the MCAP deploy log;
+//! - [`sim_robot`]: the simulated robot rehearsals run against;
+//! - [`config`]: the `deploy` settings section.
+
+pub mod clock;
+pub mod config;
+pub mod dds;
+pub mod input;
+pub mod record;
+pub mod robot;
+pub mod runtime;
+pub mod safety;
+pub mod sim_robot;
+pub mod timing;
+pub mod watchdog;
+
+pub use config::{DeployConfig, SafetyConfig};
+pub use runtime::{ActionMapping, Actor, DeployEpisode, DeployRuntime, Phase};
