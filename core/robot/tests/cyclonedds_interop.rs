@@ -6,7 +6,9 @@
 //! Skipped with a notice when `python3 -c "import cyclonedds"` fails, unless
 //! `PHYSHSI_REQUIRE_CYCLONEDDS=1` (which `.ci/run` sets after installing the package).
 
-use physhsi_robot::{ControllerEndpoint, DdsConfig, LowCmd, low_cmd_crc, low_state_crc};
+mod common;
+
+use physhsi_robot::{ControllerEndpoint, DdsConfig, low_state_crc};
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -24,19 +26,6 @@ fn cyclonedds_available() -> bool {
         .status()
         .map(|s| s.success())
         .unwrap_or(false)
-}
-
-/// The command the peer expects: motor k enabled with q = 0.01 k, kp = 100 + k, kd = 2.
-fn expected_command() -> LowCmd {
-    let mut cmd = LowCmd { mode_machine: 5, ..LowCmd::default() };
-    for (k, m) in cmd.motor_cmd.iter_mut().enumerate().take(29) {
-        m.mode = 1;
-        m.q = 0.01 * k as f32;
-        m.kp = 100.0 + k as f32;
-        m.kd = 2.0;
-    }
-    cmd.crc = low_cmd_crc(&cmd);
-    cmd
 }
 
 #[test]
@@ -64,7 +53,7 @@ fn a_cyclonedds_robot_reads_our_commands_and_we_read_its_state() {
     let controller =
         ControllerEndpoint::open(&DdsConfig { domain_id: TEST_DOMAIN, interface: Some("lo".into()) })
             .unwrap();
-    let cmd = expected_command();
+    let cmd = common::test_command();
     let (mut states, mut crc_ok) = (0, 0);
     let start = Instant::now();
     let status = loop {

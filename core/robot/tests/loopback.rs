@@ -1,8 +1,10 @@
 //! The controller's and the robot's endpoints find each other on the loopback interface and
 //! carry a command, a state and a localization message intact, CRC included.
 
+mod common;
+
 use physhsi_robot::{
-    ControllerEndpoint, DdsConfig, LocalizationMsg, LowCmd, LowState, ObjectPose, RobotEndpoint, low_cmd_crc,
+    ControllerEndpoint, DdsConfig, LocalizationMsg, LowState, ObjectPose, RobotEndpoint, low_cmd_crc,
     low_state_crc,
 };
 use std::time::{Duration, Instant};
@@ -33,14 +35,7 @@ fn command_and_state_cross_loopback_intact() {
     controller.wait_for_robot(Duration::from_secs(10)).unwrap();
     robot.wait_for_controller(Duration::from_secs(10)).unwrap();
 
-    let mut cmd = LowCmd { mode_machine: 5, ..LowCmd::default() };
-    for (k, m) in cmd.motor_cmd.iter_mut().enumerate().take(29) {
-        m.mode = 1;
-        m.q = 0.01 * k as f32;
-        m.kp = 100.0 + k as f32;
-        m.kd = 2.0;
-    }
-    cmd.crc = low_cmd_crc(&cmd);
+    let cmd = common::test_command();
     let got = receive(|| robot.take_command(), || controller.send_command(cmd.clone()).unwrap());
     assert_eq!(got, cmd);
     assert_eq!(low_cmd_crc(&got), got.crc);

@@ -41,8 +41,8 @@ impl TickTimer {
     /// Records one tick that started `late` after its deadline and worked for `work`, with
     /// `period` between deadlines.
     pub fn record(&mut self, late: Duration, work: Duration, period: Duration) {
-        self.work_us.push(work.as_secs_f32() * 1e6);
-        self.lateness_us.push(late.as_secs_f32() * 1e6);
+        self.work_us.push(work.as_nanos() as f32 / 1e3);
+        self.lateness_us.push(late.as_nanos() as f32 / 1e3);
         if late + work > period {
             self.overruns += 1;
         }

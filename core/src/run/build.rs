@@ -3,7 +3,7 @@
 use super::RunSettings;
 use crate::env::{MotionExpert, TaskVecEnv};
 use crate::rewards::{JointLimits, regularization_rewards};
-use crate::task::{BuildContext, NUM_JOINTS, Task, WeightedReward};
+use crate::task::{BuildContext, NUM_JOINTS, Task, TaskBuild, WeightedReward};
 use physhsi_assets::Assets;
 use physhsi_learn::env::ExpertSource;
 use physhsi_motion::windows::WindowConfig;
@@ -32,9 +32,12 @@ fn joint_limits(model: &G1Model) -> JointLimits {
     }
 }
 
-/// Loads the robot, builds the task and joins them into a [`TaskVecEnv`]. The learner's reward
-/// weights (`learn.reward.weights`) are filled from the task's and the regularization terms.
-pub fn build_task(task: &dyn Task, settings: &mut RunSettings, assets: &Assets) -> anyhow::Result<BuiltTask> {
+/// Loads the robot model and builds `task` on it with `settings`.
+pub(crate) fn model_and_task(
+    task: &dyn Task,
+    settings: &RunSettings,
+    assets: &Assets,
+) -> anyhow::Result<(Arc<G1Model>, TaskBuild)> {
     let model = G1Model::load(assets, &ModelOptions::default())?;
     let ctx = BuildContext {
         profile: settings.profile,
@@ -43,7 +46,14 @@ pub fn build_task(task: &dyn Task, settings: &mut RunSettings, assets: &Assets) 
         model: &model,
         reset: &settings.env.reset,
     };
-    let mut build = task.build(&ctx)?;
+    let build = task.build(&ctx)?;
+    Ok((model, build))
+}
+
+/// Loads the robot, builds the task and joins them into a [`TaskVecEnv`]. The learner's reward
+/// weights (`learn.reward.weights`) are filled from the task's and the regularization terms.
+pub fn build_task(task: &dyn Task, settings: &mut RunSettings, assets: &Assets) -> anyhow::Result<BuiltTask> {
+    let (model, mut build) = model_and_task(task, settings, assets)?;
     let mut rewards: Vec<WeightedReward> = std::mem::take(&mut build.rewards);
     settings.tracking.validate()?;
     rewards.extend(settings.tracking.term());

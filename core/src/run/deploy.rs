@@ -13,11 +13,11 @@ use crate::deploy::runtime::{ActionMapping, Actor, DeployEpisode, DeployRuntime}
 use crate::deploy::safety::SafetyLimits;
 use crate::deploy::sim_robot::{LockStepLink, RehearsalEpisode, SimRobot};
 use crate::deploy::timing::{TickStats, TickTimer};
-use crate::task::{BuildContext, NUM_JOINTS, ObsSchema, Observation, Task, TaskBuild};
+use crate::task::{NUM_JOINTS, ObsSchema, Observation, Task, TaskBuild};
 use physhsi_assets::Assets;
 use physhsi_learn::inference::InferencePolicy;
 use physhsi_robot::DdsConfig;
-use physhsi_sim::{G1Model, ModelOptions, World};
+use physhsi_sim::{G1Model, World};
 use serde::Serialize;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -38,15 +38,7 @@ impl DeployKit {
     /// Loads the robot and builds `task` with `settings`.
     pub fn new(task: &dyn Task, settings: &RunSettings, assets: &Assets) -> anyhow::Result<Self> {
         settings.deploy.validate()?;
-        let model = G1Model::load(assets, &ModelOptions::default())?;
-        let ctx = BuildContext {
-            profile: settings.profile,
-            config: &settings.task,
-            assets,
-            model: &model,
-            reset: &settings.env.reset,
-        };
-        let mut build = task.build(&ctx)?;
+        let (model, mut build) = super::build::model_and_task(task, settings, assets)?;
         let observation =
             Some(std::mem::replace(&mut build.task_observation, Box::new(crate::task::NoTaskObservation)));
         let mapping = ActionMapping {
