@@ -196,11 +196,13 @@ fn the_start_up_runs_damping_then_a_soft_start_then_the_policy() {
 
 #[test]
 fn a_stale_state_damps_on_the_tick_it_is_seen() {
+    // States arrive at the end of each 20-ms period; the last one is older than the 50-ms
+    // limit on the third tick after it.
     let faults = Faults { states_stop_after_s: Some(0.2), ..Faults::default() };
     if let Some(Trigger::StaleState { age_ms }) =
         fires(&[], faults, Scripted::default(), "stale_state", 0.2, 0.3)
     {
-        assert!(age_ms > 20.0 && age_ms <= 40.0 + 1e-3, "{age_ms}");
+        assert!(age_ms > 50.0 && age_ms <= 70.0 + 1e-3, "{age_ms}");
     }
 }
 
