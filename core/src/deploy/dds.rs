@@ -183,7 +183,13 @@ impl DdsLink {
     /// Joins `cfg`'s domain and waits up to `timeout` for the robot's endpoints.
     pub fn connect(cfg: &DdsConfig, clock: Arc<dyn Clock>, timeout: Duration) -> anyhow::Result<Self> {
         let endpoint = Arc::new(ControllerEndpoint::open(cfg)?);
-        endpoint.wait_for_robot(timeout)?;
+        endpoint.wait_for_robot(timeout).map_err(|e| {
+            anyhow::anyhow!(
+                "{e}: is the robot (or `physhsi robot sim`) running on DDS domain {} and interface {}?",
+                cfg.domain_id,
+                cfg.interface.as_deref().unwrap_or("(any)")
+            )
+        })?;
         let commands = Arc::new(DdsCommands {
             endpoint: endpoint.clone(),
             map: MotorMap::g1(),
