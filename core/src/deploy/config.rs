@@ -3,6 +3,7 @@
 //! None of these values is in the paper or the release (both leave deployment to the Unitree
 //! SDK's examples); each default below says where it comes from.
 
+use crate::config::{check_non_negative, check_positive};
 use serde::{Deserialize, Serialize};
 
 /// Runtime settings (`[deploy]`).
@@ -83,7 +84,7 @@ impl DeployConfig {
     /// Checks every value, naming the key and what is expected.
     pub fn validate(&self) -> anyhow::Result<()> {
         let s = &self.safety;
-        let positive = [
+        check_positive([
             ("deploy.control_hz", self.control_hz),
             ("deploy.damping_kd", self.damping_kd),
             ("deploy.safety.max_state_age_ms", s.max_state_age_ms),
@@ -91,20 +92,14 @@ impl DeployConfig {
             ("deploy.safety.joint_velocity_factor", s.joint_velocity_factor),
             ("deploy.safety.perception_timeout_s", s.perception_timeout_s),
             ("deploy.safety.watchdog_ms", s.watchdog_ms),
-        ];
-        for (key, v) in positive {
-            anyhow::ensure!(v.is_finite() && v > 0.0, "{key} = {v}: expected a finite number > 0");
-        }
-        let non_negative = [
+        ])?;
+        check_non_negative([
             ("deploy.damping_s", self.damping_s),
             ("deploy.soft_start_s", self.soft_start_s),
             ("deploy.hold_s", self.hold_s),
             ("deploy.max_policy_s", self.max_policy_s),
             ("deploy.safety.joint_limit_margin_rad", s.joint_limit_margin_rad),
-        ];
-        for (key, v) in non_negative {
-            anyhow::ensure!(v.is_finite() && v >= 0.0, "{key} = {v}: expected a finite number ≥ 0");
-        }
+        ])?;
         anyhow::ensure!(
             s.watchdog_ms > 1000.0 / self.control_hz,
             "deploy.safety.watchdog_ms = {}: expected more than one control period ({:.1} ms at deploy.control_hz = {})",
