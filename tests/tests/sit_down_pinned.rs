@@ -7,7 +7,7 @@
 //! Each observation is compared per named slice (its sum and its sum of squares, per env and
 //! step); reward terms and info values are compared one by one. After an intended change,
 //! rewrite the fixture with `PHYSHSI_PIN_WRITE=1 cargo test -p physhsi-tests --test
-//! sit_down_pinned` and say why in the commit.
+//! integration sit_down_pinned::` and say why in the commit.
 
 use physhsi_core::Profile;
 use physhsi_core::config::parse_set;

@@ -106,7 +106,7 @@ fn replay_outcomes(assets: &physhsi_assets::Assets, extra: &[&str]) -> (usize, u
 /// clip states 36 of the 37 episodes that end within 12 s tilt. Ignored: ≈ 30 s in release,
 /// minutes in the dev profile.
 #[test]
-#[ignore = "slow: cargo test --release -p physhsi-tests --test sit_down_reference_actions -- --ignored"]
+#[ignore = "slow: cargo test --release -p physhsi-tests --test integration -- --ignored sit_down_reference_actions::"]
 fn replaying_the_clips_open_loop_does_not_sit() {
     let Some(assets) = physhsi_assets::for_test("replaying_the_clips_open_loop_does_not_sit") else {
         return;

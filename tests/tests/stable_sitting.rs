@@ -12,7 +12,7 @@
 //! stay seated and prints the measured fraction, the lifts and the worst drifts.
 //!
 //! **Known failure, hence `#[ignore]`** (run it with `cargo test -p physhsi-tests --test
-//! stable_sitting -- --ignored --nocapture`): measured 104/136 = 76.5 % seated, median drift
+//! integration -- --ignored stable_sitting:: --nocapture`): measured 104/136 = 76.5 % seated, median drift
 //! 2.1 cm (66 % unlifted, 35 % before the thighs and pelvis got oriented bounding boxes,
 //! `docs/simulation.md`). 27 of the 32 failures are `_box` poses (000–081), 5 are `_plane`
 //! poses: most pitch forward off the seat, one knee folded (≈ 2.1 rad) under a seat 0.35–0.7 m
