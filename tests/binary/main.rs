@@ -80,6 +80,58 @@ fn policy_export_round_trips_and_bad_files_are_named() {
     assert!(err.contains("junk.bin"), "{err}");
 }
 
+/// `physhsi export --onnx` takes the run's config beside the policy, writes the model and
+/// names what it wrote; a policy exported for a task it was not trained for is refused with
+/// both layouts' sizes. (ONNX Runtime runs the file in `tests/tests/onnx_export.rs`.)
+#[test]
+fn onnx_export_writes_the_model_and_refuses_the_wrong_task() {
+    let Some(assets) = physhsi_assets::for_test("onnx_export_writes_the_model_and_refuses_the_wrong_task")
+    else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("sit_down.onnx");
+    let export = |task: &str| {
+        physhsi()
+            .env("PHYSHSI_ASSETS", assets.root())
+            .arg("export")
+            .arg(shipped_policy())
+            .args(["--task", task, "--onnx"])
+            .arg(&model)
+            .output()
+            .unwrap()
+    };
+    let out = export("sit_down");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let said = String::from_utf8_lossy(&out.stdout);
+    assert!(said.contains("585 → 29 ONNX") && said.contains("physhsi.joint_names"), "{said}");
+    // The 203 165 parameters as raw floats, and little else.
+    let bytes = std::fs::metadata(&model).unwrap().len();
+    assert!((4 * 203_165..4 * 203_165 + 64 * 1024).contains(&bytes), "{bytes} bytes");
+
+    std::fs::remove_file(&model).unwrap();
+    // The wrong task: sit_down's config does not fit lie_down, and without it the layouts differ.
+    let out = export("lie_down");
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("config.toml: unknown config key `task.rsi.sit_weight`"), "{err}");
+    let alone = dir.path().join("policy.bin");
+    std::fs::copy(shipped_policy(), &alone).unwrap();
+    let out = physhsi()
+        .env("PHYSHSI_ASSETS", assets.root())
+        .arg("export")
+        .arg(&alone)
+        .args(["--task", "lie_down", "--onnx"])
+        .arg(&model)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("another actor input (585 values) than task `lie_down`"), "{err}");
+    assert!(err.contains("task.chair_pos[3] against"), "{err}");
+    assert!(!model.exists(), "nothing is written for a refused export");
+}
+
 /// `--starts reference`: every evaluation episode starts from a clip state, and the report
 /// says so (the paper's protocol, tested in the smoke test, starts none there).
 #[test]
@@ -142,7 +194,9 @@ fn the_joint_table_is_printed_in_joint_order_with_the_spec_gains() {
 }
 
 /// Settings that keep a rehearsal short: 3-s episodes from the in-distribution scenes, a
-/// 0.5-s soft start.
+/// 0.5-s soft start. These tests check the plumbing with other test binaries on the same two
+/// cores (a CI run saw a 65 ms gap between states), so the stale-state limit and the watchdog
+/// are loosened; both triggers have their own tests (`deploy_safety`).
 const SHORT_REHEARSAL: &[&str] = &[
     "--scenes",
     "in-distribution",
@@ -150,6 +204,10 @@ const SHORT_REHEARSAL: &[&str] = &[
     "task.episode_length_s=3.0",
     "--set",
     "deploy.soft_start_s=0.5",
+    "--set",
+    "deploy.safety.max_state_age_ms=500",
+    "--set",
+    "deploy.safety.watchdog_ms=1000",
 ];
 
 fn json_file(path: &std::path::Path) -> serde_json::Value {

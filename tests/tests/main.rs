@@ -1,5 +1,5 @@
 //! The cross-crate integration tests, one module per concern, linked into one test binary: each
-//! binary links the whole workspace, so one instead of fourteen saves minutes of linking and
+//! binary links the whole workspace, so one instead of one per file saves minutes of linking and
 //! gigabytes of disk. Run one module with `cargo test -p physhsi-tests --test integration <module>::`.
 
 mod amp_object_features;
@@ -7,6 +7,7 @@ mod config_optional_keys;
 mod deploy_input;
 mod deploy_safety;
 mod env_contract;
+mod onnx_export;
 mod recipes;
 mod reward_at_chance;
 mod sit_down_pinned;

@@ -8,8 +8,10 @@
 
 mod check;
 pub mod joints;
+mod python;
 
 pub use check::{Expected, SKILL_CONFIGS, STABLE_POSES};
+pub use python::python_module_for_test;
 
 use std::path::{Path, PathBuf};
 

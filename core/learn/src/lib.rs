@@ -7,7 +7,7 @@
 //! * [`policy`]: Gaussian actor with a single or dual critic; [`discriminator`]: AMP
 //!   discriminator, style reward, replay buffer; [`gae`]; [`reward`]: reward composition;
 //! * [`offpolicy`]: the off-policy AMP learner (replay, twin critics, squashed actor);
-//!   [`inference`]: the inference-only policy both learners export;
+//!   [`inference`]: the inference-only policy both learners export, [`onnx`]: its ONNX export;
 //! * [`env`]: the [`env::VecEnv`] trait tasks implement, [`config`]: TOML configuration with
 //!   paper and official profiles.
 //!
@@ -29,6 +29,7 @@ pub mod losses;
 pub mod mlp;
 pub mod normalizer;
 pub mod offpolicy;
+pub mod onnx;
 pub mod penalty;
 pub mod policy;
 pub mod ppo;

@@ -153,6 +153,15 @@ impl Mlp {
         self.params.len()
     }
 
+    /// Every layer's `(inputs, outputs, weight, bias)`, first to last; the weight row-major
+    /// `outputs × inputs`.
+    pub fn layer_params(&self) -> Vec<(usize, usize, &[f32], &[f32])> {
+        self.layers
+            .iter()
+            .map(|l| (l.inp, l.out, &self.params[l.w..l.b], &self.params[l.b..l.b + l.out]))
+            .collect()
+    }
+
     /// Range of the output layer's parameters in the flat vector (its "head").
     pub fn head_range(&self) -> std::ops::Range<usize> {
         let l = self.layers[self.layers.len() - 1];

@@ -19,29 +19,17 @@ fn peer_script() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tools/dds/cyclone_peer.py")
 }
 
-fn cyclonedds_available() -> bool {
-    Command::new("python3")
-        .args(["-c", "import cyclonedds"])
-        .stderr(Stdio::null())
-        .status()
-        .map(|s| s.success())
-        .unwrap_or(false)
-}
-
 #[test]
 fn a_cyclonedds_robot_reads_our_commands_and_we_read_its_state() {
     if physhsi_robot::isolation::rerun_isolated("a_cyclonedds_robot_reads_our_commands_and_we_read_its_state")
     {
         return;
     }
-    if !cyclonedds_available() {
-        assert!(
-            std::env::var("PHYSHSI_REQUIRE_CYCLONEDDS").as_deref() != Ok("1"),
-            "PHYSHSI_REQUIRE_CYCLONEDDS=1 but python3 cannot import cyclonedds (pip install cyclonedds)"
-        );
-        eprintln!(
-            "NOTICE: skipping the CycloneDDS interoperability test: python3 has no `cyclonedds` package"
-        );
+    if !physhsi_assets::python_module_for_test(
+        "the CycloneDDS interoperability test",
+        "cyclonedds",
+        "PHYSHSI_REQUIRE_CYCLONEDDS",
+    ) {
         return;
     }
     let mut peer = Command::new("python3")

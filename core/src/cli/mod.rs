@@ -4,6 +4,7 @@
 //! task name, whose message lists the registered tasks).
 
 mod bench;
+mod export;
 mod robot;
 mod run_task;
 
@@ -31,7 +32,7 @@ pub enum Command {
     /// List the registered tasks with a one-line description each.
     List,
     /// Train, evaluate or deploy a task.
-    Run(run_task::RunArgs),
+    Run(Box<run_task::RunArgs>),
     /// Print a task's effective configuration (profile defaults, file and --set overrides).
     Config(run_task::ConfigArgs),
     /// Benchmarks (simulation, learning, motion sampling, perception, recording).
@@ -56,6 +57,10 @@ pub enum Command {
     /// The simulated robot for deploy rehearsals.
     #[command(subcommand)]
     Robot(robot::RobotCommand),
+    /// Export a trained policy for other runtimes: ONNX, with the normalizer and action head
+    /// folded in and the robot's joint order, gains, default pose and observation layout as
+    /// metadata.
+    Export(export::ExportArgs),
 }
 
 /// `physhsi policy …`.
@@ -141,7 +146,7 @@ fn init_logging(filter: &str) {
 fn execute(command: Command) -> anyhow::Result<()> {
     match command {
         Command::List => list_tasks(),
-        Command::Run(args) => run_task::run(args),
+        Command::Run(args) => run_task::run(*args),
         Command::Config(args) => run_task::print_config(args),
         Command::Bench(b) => bench::run(b),
         Command::Robot(r) => robot::run(r),
@@ -149,6 +154,7 @@ fn execute(command: Command) -> anyhow::Result<()> {
         Command::Perception(p) => p.run(),
         Command::Assets(a) => check_assets(a),
         Command::Policy(p) => policy_command(p),
+        Command::Export(e) => export::run(e),
         Command::Curves(c) => {
             let out = c.out.unwrap_or_else(|| c.run_dir.join("learning_curves.png"));
             crate::run::curves::plot_run(&c.run_dir, &out)?;

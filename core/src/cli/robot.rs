@@ -65,7 +65,7 @@ pub fn run(cmd: RobotCommand) -> anyhow::Result<()> {
     let episodes = args.episodes;
     let stats =
         serve(robot.clone(), &cfg, Duration::from_secs_f32(args.wait), &AtomicBool::new(false), |r| {
-            r.results().len() >= episodes
+            r.results().len() >= episodes && r.stop_acknowledged()
         })?;
     let results = robot
         .lock()

@@ -1,6 +1,6 @@
 //! `physhsi run <task> --mode …` and `physhsi config <task>`.
 
-use crate::run::deploy::{DeployPlan, RobotChoice, deploy};
+use crate::run::deploy::{DeployPlan, PolicySource, RobotChoice, deploy};
 use crate::run::eval::{EvalPlan, evaluate};
 use crate::run::train::{POLICY_FILE, RecordPlan, TrainPlan, latest_checkpoint, train};
 use crate::run::{ConfigLayers, RunSettings};
@@ -139,6 +139,10 @@ pub struct RunArgs {
     /// Deploy: the DDS domain (the Unitree SDK uses 0).
     #[arg(long, default_value_t = 0)]
     pub domain: i32,
+    /// Deploy: run an ONNX policy trained elsewhere instead of ours, described by this map
+    /// file (model, input and action layout; `docs/deploy.md`); needs the `onnx-engine` build.
+    #[arg(long, value_name = "MAP.toml", conflicts_with = "checkpoint")]
+    pub onnx_policy: Option<PathBuf>,
     /// Number of environments recorded (default: 1 in training, 4 in evaluation).
     #[arg(long)]
     pub record_envs: Option<usize>,
@@ -249,14 +253,15 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
             Ok(())
         }
         Mode::Deploy => {
-            let checkpoint = match args.checkpoint.clone() {
-                Some(c) => c,
-                None => shipped_policy(&args.source.task).ok_or_else(|| {
+            let policy = match (&args.onnx_policy, args.checkpoint.clone()) {
+                (Some(map), _) => PolicySource::Onnx(map.clone()),
+                (None, Some(c)) => PolicySource::Native(c),
+                (None, None) => PolicySource::Native(shipped_policy(&args.source.task).ok_or_else(|| {
                     anyhow::anyhow!(
                         "--mode deploy needs --checkpoint: there is no shipped models/{}/{POLICY_FILE}",
                         args.source.task
                     )
-                })?,
+                })?),
             };
             let dds = |default: Option<&str>| DdsConfig {
                 domain_id: args.domain,
@@ -268,7 +273,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
                 DeployRobot::LockStep => RobotChoice::LockStep,
             };
             let plan = DeployPlan {
-                checkpoint,
+                policy,
                 robot,
                 episodes: args.episodes.unwrap_or(1),
                 out_dir: out_dir.join("deploy"),

@@ -7,12 +7,17 @@
 //! - [`clock`], [`timing`]: the loop's clock and tick statistics;
 //! - [`record`]: the MCAP deploy log;
 //! - [`sim_robot`]: the simulated robot rehearsals run against;
-//! - [`config`]: the `deploy` settings section.
+//! - [`config`]: the `deploy` settings section;
+//! - [`foreign`]: how a policy trained elsewhere maps onto our input and action, and
+//!   `onnx_engine` (feature `onnx-engine`): such a policy as ONNX, run by tract.
 
 pub mod clock;
 pub mod config;
 pub mod dds;
+pub mod foreign;
 pub mod input;
+#[cfg(feature = "onnx-engine")]
+pub mod onnx_engine;
 pub mod record;
 pub mod robot;
 pub mod runtime;

@@ -154,6 +154,13 @@ impl SimRobot {
         &self.results
     }
 
+    /// Whether the last episode ended and the controller has answered the operator's stop by
+    /// damping the motors (so a server may go away without leaving the controller waiting on
+    /// a state that never comes).
+    pub fn stop_acknowledged(&self) -> bool {
+        matches!(self.stage, Stage::Ended { damped } if damped > 0.0)
+    }
+
     /// A new scene and start (the task's reset), the robot hanging from the gantry. A world
     /// that blew up is rebuilt first.
     pub fn reset(&mut self) -> anyhow::Result<()> {

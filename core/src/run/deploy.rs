@@ -62,6 +62,16 @@ impl DeployKit {
         &self.mapping
     }
 
+    /// The robot's joints in our (the policy's) order, by URDF name.
+    pub fn joint_names(&self) -> Vec<String> {
+        self.model.joints().iter().map(|j| j.name.clone()).collect()
+    }
+
+    /// The policy step rate (Hz).
+    pub fn control_hz(&self) -> f32 {
+        1.0 / self.dt
+    }
+
     /// The safety limits: `[deploy.safety]` and the URDF's joint limits.
     pub fn limits(&self) -> SafetyLimits {
         let mut velocity = [0.0; NUM_JOINTS];
@@ -102,16 +112,26 @@ impl DeployKit {
         actor: Box<dyn Actor>,
         expected: Option<&ObsSchema>,
     ) -> anyhow::Result<DeployRuntime> {
+        self.runtime_with(|have| {
+            if let Some(want) = expected {
+                anyhow::ensure!(
+                    have == want,
+                    "the policy was trained on another actor input than this configuration builds ({} values against {}): pass the config it was trained with (--config models/<task>/config.toml)",
+                    want.dim(),
+                    have.dim()
+                );
+            }
+            Ok(actor)
+        })
+    }
+
+    /// A runtime whose actor `make` builds for the actor input layout this kit builds.
+    pub fn runtime_with(
+        &mut self,
+        make: impl FnOnce(&ObsSchema) -> anyhow::Result<Box<dyn Actor>>,
+    ) -> anyhow::Result<DeployRuntime> {
         let input = self.input()?;
-        if let Some(want) = expected {
-            let have = input.schema();
-            anyhow::ensure!(
-                &have == want,
-                "the policy was trained on another actor input than this configuration builds ({} values against {}): pass the config it was trained with (--config models/<task>/config.toml)",
-                want.dim(),
-                have.dim()
-            );
-        }
+        let actor = make(&input.schema())?;
         DeployRuntime::new(self.settings.deploy.clone(), input, actor, self.mapping.clone(), self.limits())
     }
 
@@ -119,6 +139,30 @@ impl DeployKit {
     pub fn policy_runtime(&mut self, policy: InferencePolicy) -> anyhow::Result<DeployRuntime> {
         let want = policy.spec.actor_obs.clone();
         self.runtime(Box::new(policy), Some(&want))
+    }
+
+    /// A runtime for an ONNX policy from elsewhere, described by the map file at `map`
+    /// ([`crate::deploy::foreign`]).
+    pub fn onnx_runtime(&mut self, map: &std::path::Path) -> anyhow::Result<DeployRuntime> {
+        #[cfg(feature = "onnx-engine")]
+        {
+            let (names, mapping) = (self.joint_names(), self.mapping.clone());
+            self.runtime_with(|schema| {
+                let actor = crate::deploy::onnx_engine::OnnxActor::from_map_file(
+                    map,
+                    schema,
+                    &names,
+                    mapping.q_default,
+                    mapping.action_scale,
+                )?;
+                Ok(Box::new(actor))
+            })
+        }
+        #[cfg(not(feature = "onnx-engine"))]
+        anyhow::bail!(
+            "--onnx-policy {}: this physhsi was built without its ONNX engine: build it with `cargo build --release --features onnx-engine`",
+            map.display()
+        )
     }
 
     /// A simulated robot in the task's scene (the configuration's scenes and randomization),
@@ -165,14 +209,32 @@ impl RobotChoice {
 /// What to deploy where.
 #[derive(Debug, Clone)]
 pub struct DeployPlan {
-    /// Policy file or checkpoint.
-    pub checkpoint: PathBuf,
+    /// The policy.
+    pub policy: PolicySource,
     /// The robot.
     pub robot: RobotChoice,
     /// Episodes to run.
     pub episodes: usize,
     /// Output folder (`deploy.json`, `deploy.mcap`).
     pub out_dir: PathBuf,
+}
+
+/// The policy a deploy runs.
+#[derive(Debug, Clone)]
+pub enum PolicySource {
+    /// Ours: a policy file or either learner's checkpoint.
+    Native(PathBuf),
+    /// An ONNX policy from elsewhere: its map file ([`crate::deploy::foreign`]).
+    Onnx(PathBuf),
+}
+
+impl PolicySource {
+    /// The file it names.
+    pub fn path(&self) -> &std::path::Path {
+        match self {
+            PolicySource::Native(p) | PolicySource::Onnx(p) => p,
+        }
+    }
 }
 
 /// One episode: the runtime's side and, against the simulated robot, the simulator's grade.
@@ -221,9 +283,11 @@ pub fn deploy(
     stop: &AtomicBool,
 ) -> anyhow::Result<DeployReport> {
     anyhow::ensure!(plan.episodes > 0, "--episodes must be at least 1");
-    let policy = InferencePolicy::load(&plan.checkpoint)?;
     let mut kit = DeployKit::new(task, settings, assets)?;
-    let mut runtime = kit.policy_runtime(policy)?;
+    let mut runtime = match &plan.policy {
+        PolicySource::Native(path) => kit.policy_runtime(InferencePolicy::load(path)?)?,
+        PolicySource::Onnx(map) => kit.onnx_runtime(map)?,
+    };
     std::fs::create_dir_all(&plan.out_dir)?;
     let log_path = plan.out_dir.join("deploy.mcap");
     let seed = settings.learn.seed.wrapping_add(1000);
@@ -305,7 +369,7 @@ pub fn deploy(
     let episodes = rows;
     let report = DeployReport {
         task: task_name.to_string(),
-        policy: plan.checkpoint.display().to_string(),
+        policy: plan.policy.path().display().to_string(),
         robot: plan.robot.name().to_string(),
         success_rate: (!grades.is_empty())
             .then(|| grades.iter().filter(|&&s| s).count() as f32 / grades.len() as f32),

@@ -5,6 +5,7 @@ mod build;
 pub mod curves;
 pub mod deploy;
 pub mod eval;
+pub mod export;
 pub mod milestones;
 mod settings;
 #[cfg(any(test, feature = "test-support"))]
