@@ -1,12 +1,13 @@
-//! Issue 17 item 5: an exported ONNX policy gives our own inference's actions in ONNX Runtime
-//! (`tools/onnx/run_policy.py`, the `onnxruntime` Python package), on observations of the real
+//! Issue 17 item 5: an exported ONNX policy passes the `onnx` package's full checker and gives
+//! our own inference's actions in ONNX Runtime (`tools/onnx/run_policy.py`, the `onnx` and
+//! `onnxruntime` Python packages), on observations of the real
 //! sit_down env, within 1e-5 — for the shipped policy and for a variant of it with an
 //! observation normalizer and a squashed action head, so every node kind the exporter writes
 //! runs in a runtime that is not ours. The metadata ONNX Runtime reads back names the robot's
 //! joints, gains and default pose as the deploy runtime uses them.
 //!
-//! Skipped with a notice when `python3 -c "import onnxruntime"` fails, unless
-//! `PHYSHSI_REQUIRE_ONNXRUNTIME=1` (which `.ci/run` sets after installing the package).
+//! Skipped with a notice when python3 cannot import either package, unless
+//! `PHYSHSI_REQUIRE_ONNXRUNTIME=1` (which `.ci/run` sets after installing them).
 
 use physhsi_core::config::parse_set;
 use physhsi_core::learn::env::VecEnv;
@@ -78,11 +79,14 @@ fn onnx_runtime_gives_our_actions_for_exported_policies() {
     else {
         return;
     };
-    if !physhsi_assets::python_module_for_test(
-        "the ONNX Runtime parity test",
-        "onnxruntime",
-        "PHYSHSI_REQUIRE_ONNXRUNTIME",
-    ) {
+    let have = |module| {
+        physhsi_assets::python_module_for_test(
+            "the ONNX Runtime parity test",
+            module,
+            "PHYSHSI_REQUIRE_ONNXRUNTIME",
+        )
+    };
+    if !(have("onnxruntime") && have("onnx")) {
         return;
     }
     let shipped_path = repo_root().join("models/sit_down/policy.bin");
@@ -137,6 +141,7 @@ fn onnx_runtime_gives_our_actions_for_exported_policies() {
             serde_json::from_value(parse("physhsi.observation_layout")).unwrap();
         assert_eq!(layout, policy.spec.actor_obs.slices);
         assert_eq!(info["input"]["shape"][1], obs.cols.to_string());
+        assert_eq!(info["checker"], "onnx 1.23.2", "the full checker ran");
     }
 }
 
