@@ -142,6 +142,8 @@ fn onnx_runtime_gives_our_actions_for_exported_policies() {
         assert_eq!(layout, policy.spec.actor_obs.slices);
         assert_eq!(info["input"]["shape"][1], obs.cols.to_string());
         assert_eq!(info["checker"], "onnx 1.23.2", "the full checker ran");
+        let run_config: toml::Table = meta["physhsi.run_config"].as_str().unwrap().parse().unwrap();
+        assert_eq!(run_config["sim"]["action_scale"].as_float(), Some(0.25));
     }
 }
 

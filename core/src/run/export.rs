@@ -11,8 +11,9 @@ use std::path::Path;
 
 /// The robot-side metadata of an export: `physhsi.task`, `physhsi.joint_names`, `physhsi.kp`,
 /// `physhsi.kd`, `physhsi.default_pose` (JSON arrays in our joint order), `physhsi.action_scale`
-/// and `physhsi.control_hz`. PD targets are `default_pose + action_scale · action`.
-pub fn robot_metadata(task_name: &str, kit: &DeployKit) -> Vec<(String, String)> {
+/// and `physhsi.control_hz`, and `physhsi.run_config` (the run's effective TOML, `settings`).
+/// PD targets are `default_pose + action_scale · action`.
+pub fn robot_metadata(task_name: &str, kit: &DeployKit, settings: &RunSettings) -> Vec<(String, String)> {
     let m = kit.mapping();
     let json = |v: &[f32]| serde_json::to_string(v).unwrap_or_default();
     vec![
@@ -23,6 +24,7 @@ pub fn robot_metadata(task_name: &str, kit: &DeployKit) -> Vec<(String, String)>
         ("physhsi.default_pose".into(), json(&m.q_default)),
         ("physhsi.action_scale".into(), m.action_scale.to_string()),
         ("physhsi.control_hz".into(), kit.control_hz().to_string()),
+        ("physhsi.run_config".into(), settings.to_toml()),
     ]
 }
 
@@ -53,7 +55,7 @@ pub fn export_onnx(
             schema.dim()
         );
     }
-    let extra = robot_metadata(task_name, &kit);
+    let extra = robot_metadata(task_name, &kit, settings);
     physhsi_learn::onnx::write_onnx(policy, &extra, out)?;
     let mut all = physhsi_learn::onnx::policy_metadata(policy);
     all.extend(extra);

@@ -44,8 +44,8 @@ const NORMALIZER_EPS: f64 = 1e-8;
 
 /// The metadata an exported policy carries about itself: `physhsi.observation_layout` (JSON
 /// `[{"name", "len"}, …]` of the actor input, in order), `physhsi.action_head` (`linear` or
-/// `squashed`), `physhsi.iteration`, `physhsi.env_steps`, `physhsi.config` (the run's
-/// effective TOML).
+/// `squashed`), `physhsi.iteration`, `physhsi.env_steps`, `physhsi.learner_config` (the
+/// learner's TOML the policy file carries).
 pub fn policy_metadata(policy: &InferencePolicy) -> Vec<(String, String)> {
     let head = match policy.head {
         ActionHead::Linear => "linear",
@@ -59,7 +59,7 @@ pub fn policy_metadata(policy: &InferencePolicy) -> Vec<(String, String)> {
         ("physhsi.action_head".into(), head.into()),
         ("physhsi.iteration".into(), policy.iteration.to_string()),
         ("physhsi.env_steps".into(), policy.env_steps.to_string()),
-        ("physhsi.config".into(), policy.config.clone()),
+        ("physhsi.learner_config".into(), policy.config.clone()),
     ]
 }
 
