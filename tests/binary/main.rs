@@ -194,9 +194,10 @@ fn the_joint_table_is_printed_in_joint_order_with_the_spec_gains() {
 }
 
 /// Settings that keep a rehearsal short: 3-s episodes from the in-distribution scenes, a
-/// 0.5-s soft start. These tests check the plumbing with other test binaries on the same two
-/// cores (a CI run saw a 65 ms gap between states), so the stale-state limit and the watchdog
-/// are loosened; both triggers have their own tests (`deploy_safety`).
+/// 0.5-s soft start. These tests check the plumbing while other test binaries share the two
+/// cores (quiet rehearsals already saw states 20–96 ms apart, BENCHMARKS.md "deploy"), so the
+/// stale-state limit and the watchdog are loosened; both triggers have their own tests
+/// (`deploy_safety`).
 const SHORT_REHEARSAL: &[&str] = &[
     "--scenes",
     "in-distribution",

@@ -109,8 +109,10 @@ fn onnx_runtime_gives_our_actions_for_exported_policies() {
 
     let kit = DeployKit::new(&SitDown, &settings, &assets).unwrap();
     let dir = tempfile::tempdir().unwrap();
-    for (name, policy) in [("shipped", &shipped), ("normalized + squashed", &variant)] {
-        let model = dir.path().join(format!("{}.onnx", name.len()));
+    for (k, (name, policy)) in
+        [("shipped", &shipped), ("normalized + squashed", &variant)].into_iter().enumerate()
+    {
+        let model = dir.path().join(format!("policy{k}.onnx"));
         export_onnx(&SitDown, "sit_down", &settings, &assets, policy, &model).unwrap();
         let ours = policy.act(&obs).unwrap();
         let (theirs, info) = onnxruntime_actions(&model, &obs, dir.path());

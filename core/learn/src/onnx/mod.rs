@@ -96,11 +96,12 @@ impl GraphBuilder {
         output
     }
 
-    /// Renames the last node's output (the graph output's name).
-    fn rename_last_output(&mut self, name: &str) -> Option<()> {
-        let node = self.nodes.last_mut()?;
-        node.output = vec![name.into()];
-        Some(())
+    /// Renames the last node's output (the graph output's name; an MLP has at least one
+    /// layer, so there is a last node).
+    fn rename_last_output(&mut self, name: &str) {
+        if let Some(node) = self.nodes.last_mut() {
+            node.output = vec![name.into()];
+        }
     }
 }
 
