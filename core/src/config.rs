@@ -54,6 +54,73 @@ pub enum ConfigError {
     /// The profile named in the file or on the command line is unknown.
     #[error(transparent)]
     Profile(#[from] crate::profile::UnknownProfile),
+    /// A layer names a key both where it used to be and where it is now ([`MOVED_KEYS`]).
+    #[error("{layer}: `{old}` and `{new}` are the same setting (it moved to `{new}`): keep only `{new}`")]
+    MovedTwice {
+        /// The file, or `--set`.
+        layer: String,
+        /// The old dotted key.
+        old: &'static str,
+        /// The new dotted key.
+        new: &'static str,
+    },
+}
+
+/// Keys that moved to another section, as (old dotted key, new dotted key). A layer (a config
+/// file, a `--set`, the config stored beside a trained policy) that still names the old key is
+/// read as naming the new one, with a warning, so older files keep loading.
+pub const MOVED_KEYS: &[(&str, &str)] = &[
+    ("env.history_length", "observation.history_length"),
+    ("env.reset_history", "observation.reset_history"),
+    ("env.critic_lin_vel_scale", "observation.critic_lin_vel_scale"),
+    ("env.proprio", "observation.proprio"),
+];
+
+/// Moves each key of [`MOVED_KEYS`] that `layer` names to its new place, with a warning that
+/// names `source`; an error when the layer names both places. Returns the old keys it moved.
+pub fn migrate_moved_keys(layer: &mut Table, source: &str) -> Result<Vec<&'static str>, ConfigError> {
+    let mut moved = Vec::new();
+    for &(old, new) in MOVED_KEYS {
+        let Some(value) = take_dotted(layer, old) else { continue };
+        if !insert_dotted(layer, new, value) {
+            return Err(ConfigError::MovedTwice { layer: source.to_string(), old, new });
+        }
+        tracing::warn!(%source, old, new, "config key moved; the old name still works, rename it");
+        moved.push(old);
+    }
+    Ok(moved)
+}
+
+/// Removes and returns the value at a dotted key, if the table has it.
+fn take_dotted(table: &mut Table, key: &str) -> Option<Value> {
+    let (parents, last) = match key.rsplit_once('.') {
+        Some((p, l)) => (p.split('.').collect::<Vec<_>>(), l),
+        None => (Vec::new(), key),
+    };
+    let mut t = table;
+    for p in parents {
+        t = t.get_mut(p)?.as_table_mut()?;
+    }
+    t.remove(last)
+}
+
+/// Puts `value` at a dotted key, creating the tables above it; `false` (and nothing changed
+/// at the key) when the key is already there or a value above it is not a table.
+fn insert_dotted(table: &mut Table, key: &str, value: Value) -> bool {
+    let mut parts: Vec<&str> = key.split('.').collect();
+    let last = parts.pop().unwrap_or_default();
+    let mut t = table;
+    for p in parts {
+        let Some(next) = t.entry(p).or_insert_with(|| Value::Table(Table::new())).as_table_mut() else {
+            return false;
+        };
+        t = next;
+    }
+    if t.contains_key(last) {
+        return false;
+    }
+    t.insert(last.to_string(), value);
+    true
 }
 
 /// Checks that `[lo, hi]` at config key `key` is an ordered finite range within `[min, max]`.
@@ -160,7 +227,8 @@ pub fn section<T: serde::de::DeserializeOwned>(table: &Table, name: &str) -> Res
     })
 }
 
-/// Builds the effective table: `defaults`, then the file (if any), then every `--set`.
+/// Builds the effective table: `defaults`, then the file (if any), then every `--set`, each
+/// layer read with [`MOVED_KEYS`] at their new places.
 pub fn layered(
     defaults: Table,
     file: Option<(&Path, &Table)>,
@@ -168,10 +236,15 @@ pub fn layered(
 ) -> Result<Table, ConfigError> {
     let mut table = defaults;
     if let Some((path, file_table)) = file {
-        merge_strict(&mut table, file_table, "", &path.display().to_string())?;
+        let source = path.display().to_string();
+        let mut layer = file_table.clone();
+        migrate_moved_keys(&mut layer, &source)?;
+        merge_strict(&mut table, &layer, "", &source)?;
     }
     for (key, value) in sets {
-        merge_strict(&mut table, &nest(key, value.clone()), "", "--set")?;
+        let mut layer = nest(key, value.clone());
+        migrate_moved_keys(&mut layer, "--set")?;
+        merge_strict(&mut table, &layer, "", "--set")?;
     }
     Ok(table)
 }
@@ -254,6 +327,47 @@ mod tests {
     fn open_tables_accept_any_key() {
         let t = layered(defaults(), None, &[parse_set("task.extra.anything=[1, 2]").unwrap()]).unwrap();
         assert_eq!(t["task"]["extra"]["anything"].as_array().map(Vec::len), Some(2));
+    }
+
+    fn with_observation() -> Table {
+        let mut t = defaults();
+        let obs: Table =
+            "history_length = 5\n[proprio]\nang_vel_scale = 0.25\n[proprio.noise]\nenabled = true\n"
+                .parse()
+                .unwrap();
+        t.insert("observation".into(), Value::Table(obs));
+        t.insert("env".into(), Value::Table("num_envs = 64\n".parse().unwrap()));
+        t
+    }
+
+    #[test]
+    fn keys_that_moved_to_observation_are_read_at_their_new_place() {
+        let file: Table = "[env]\nhistory_length = 6\nnum_envs = 8\n[env.proprio.noise]\nenabled = false\n"
+            .parse()
+            .unwrap();
+        let sets = vec![parse_set("env.proprio.ang_vel_scale=0.5").unwrap()];
+        let t = layered(with_observation(), Some((Path::new("old.toml"), &file)), &sets).unwrap();
+        let obs = &t["observation"];
+        assert_eq!(obs["history_length"].as_integer(), Some(6));
+        assert_eq!(obs["proprio"]["noise"]["enabled"].as_bool(), Some(false));
+        assert_eq!(obs["proprio"]["ang_vel_scale"].as_float(), Some(0.5));
+        assert_eq!(t["env"]["num_envs"].as_integer(), Some(8));
+        assert!(t["env"].get("history_length").is_none() && t["env"].get("proprio").is_none(), "{t}");
+    }
+
+    #[test]
+    fn a_layer_naming_a_moved_key_at_both_places_is_refused() {
+        let file: Table = "[env]\nhistory_length = 6\n[observation]\nhistory_length = 4\n".parse().unwrap();
+        let err =
+            layered(with_observation(), Some((Path::new("both.toml"), &file)), &[]).unwrap_err().to_string();
+        assert!(
+            err.contains("both.toml")
+                && err.contains("env.history_length")
+                && err.contains("observation.history_length"),
+            "{err}"
+        );
+        let mut only_new: Table = "[observation]\nhistory_length = 4\n".parse().unwrap();
+        assert!(migrate_moved_keys(&mut only_new, "x").unwrap().is_empty());
     }
 
     #[test]

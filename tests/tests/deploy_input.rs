@@ -19,7 +19,7 @@ fn settings() -> RunSettings {
     sets.extend(
         [
             "env.num_envs=1",
-            "env.proprio.noise.enabled=false",
+            "observation.proprio.noise.enabled=false",
             "task.mask.coarse_offset_xy=0.0",
             "task.mask.coarse_offset_z=0.0",
             "task.mask.position_noise=0.0",

@@ -14,7 +14,7 @@ use physhsi_task_sit_down::SitDown;
 
 fn env(profile: Profile, extra: &[&str]) -> Option<TaskVecEnv> {
     let assets = physhsi_assets::for_test("env_contract")?;
-    let mut sets = vec!["env.num_envs=1", "env.threads=1", "env.proprio.noise.enabled=false"];
+    let mut sets = vec!["env.num_envs=1", "env.threads=1", "observation.proprio.noise.enabled=false"];
     sets.extend_from_slice(extra);
     let sets: Vec<_> = sets.iter().map(|s| parse_set(s).unwrap()).collect();
     let mut settings = RunSettings::build(&SitDown, profile, None, &sets).unwrap();

@@ -55,3 +55,31 @@ fn every_recipe_builds_its_task() {
             .unwrap_or_else(|e| panic!("{}: {e:#}", file.display()));
     }
 }
+
+/// The configs stored beside trained policies were written before the policy-input settings
+/// moved from `[env]` to `[observation]`: such a file (here the shipped sit_down config laid
+/// out as it was) must give the very same effective config as the current layout.
+#[test]
+fn a_config_with_the_observation_keys_still_under_env_loads_unchanged() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
+    let current = root.join("models/sit_down/config.toml");
+    let mut old: toml::Table = std::fs::read_to_string(&current).unwrap().parse().unwrap();
+    let observation = old.remove("observation").expect("the shipped config has an [observation] section");
+    let env = old.get_mut("env").and_then(|v| v.as_table_mut()).unwrap();
+    let moved: Vec<String> = observation.as_table().unwrap().keys().cloned().collect();
+    for (key, value) in observation.as_table().unwrap() {
+        env.insert(key.clone(), value.clone());
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let old_file = dir.path().join("old_layout.toml");
+    std::fs::write(&old_file, toml::to_string(&old).unwrap()).unwrap();
+
+    let registration = registered_tasks().into_iter().find(|t| t.name == "sit_down").unwrap();
+    let task = (registration.make)();
+    let build = |file: &Path| RunSettings::build(task.as_ref(), Profile::Paper, Some(file), &[]).unwrap();
+    let (a, b) = (build(&current), build(&old_file));
+    assert_eq!(moved.len(), 4, "history_length, reset_history, critic_lin_vel_scale, proprio: {moved:?}");
+    assert_eq!(a.effective, b.effective, "the old layout must read as the new one");
+    assert_eq!(b.observation.history_length, 5);
+    assert!(b.effective["env"].as_table().unwrap().get("proprio").is_none());
+}

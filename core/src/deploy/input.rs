@@ -9,7 +9,7 @@
 
 use super::robot::{Localization, RobotReading};
 use crate::env::Perceived;
-use crate::observe::{InputSources, ObsHistory, PolicyInput, ProprioConfig};
+use crate::observe::{InputSources, ObsHistory, ObservationConfig, PolicyInput};
 use crate::task::{
     BaseState, ContactForces, JointVec, KeyLinks, NUM_JOINTS, ObjectSnapshot, Observation, Pose, Snapshot,
     TaskEnv,
@@ -58,13 +58,13 @@ pub struct DeployInput {
 }
 
 impl DeployInput {
-    /// The input of a policy trained with `history_length` frames, `proprio` (its noise is
-    /// switched off here) and the task's observation (`in_history` as trained), at a control
-    /// step of `dt` s; `task` supplies the object masks; `seed` their random stream.
+    /// The input of a policy trained with the `settings` of `[observation]` (the
+    /// proprioception noise is switched off here) and the task's observation (`in_history` as
+    /// trained), at a control step of `dt` s; `task` supplies the object masks; `seed` their
+    /// random stream.
     #[allow(clippy::too_many_arguments)]
     pub fn new(
-        history_length: usize,
-        mut proprio: ProprioConfig,
+        settings: &ObservationConfig,
         observation: Box<dyn Observation>,
         in_history: bool,
         task: Box<dyn TaskEnv>,
@@ -73,8 +73,9 @@ impl DeployInput {
         dt: f32,
         seed: u64,
     ) -> Self {
-        proprio.noise.enabled = false;
-        let input = PolicyInput::actor(history_length, proprio, in_history);
+        let mut settings = settings.clone();
+        settings.proprio.noise.enabled = false;
+        let input = settings.actor_input(in_history);
         let width = input.frame_width(&observation.schema());
         Self {
             history: ObsHistory::new(input.history_length(), width),

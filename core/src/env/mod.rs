@@ -23,7 +23,7 @@ pub use capture::{StepMemory, capture, remember};
 pub use config::EnvConfig;
 pub use expert::MotionExpert;
 
-use crate::observe::PolicyInput;
+use crate::observe::{ObservationConfig, PolicyInput};
 use crate::task::{JointVec, NUM_JOINTS, TaskBuild, WeightedReward};
 use physhsi_learn::env::{
     EnvError, EnvSpec, EpisodeSummary, ObsSchema, Observations, ReferenceActions, RewardTerm, StepOut,
@@ -62,7 +62,7 @@ pub struct TaskVecEnv {
     shared: Shared,
     spec: EnvSpec,
     pool: rayon::ThreadPool,
-    make_task: Box<dyn Fn(usize) -> anyhow::Result<Box<dyn crate::task::TaskEnv>> + Send + Sync>,
+    make_task: Box<crate::task::EnvFactory>,
     model: Arc<G1Model>,
     /// The task's PD target pose of a zero action ([`TaskBuild::default_pose`]).
     default_pose: JointVec,
@@ -89,8 +89,8 @@ fn env_error(e: impl std::fmt::Display) -> EnvError {
 }
 
 impl TaskVecEnv {
-    /// Builds `cfg.num_envs` worlds with the task's scene. `rewards` are all terms in column
-    /// order (task and regularization).
+    /// Builds `cfg.num_envs` worlds with the task's scene, their policy inputs laid out by
+    /// `observation`. `rewards` are all terms in column order (task and regularization).
     pub fn new(
         build: TaskBuild,
         rewards: Vec<WeightedReward>,
@@ -98,9 +98,10 @@ impl TaskVecEnv {
         sim_cfg: SimConfig,
         randomization: DomainRandomization,
         cfg: EnvConfig,
+        observation: ObservationConfig,
     ) -> anyhow::Result<Self> {
         anyhow::ensure!(cfg.num_envs > 0, "env.num_envs must be at least 1 (got 0)");
-        anyhow::ensure!(cfg.history_length > 0, "env.history_length must be at least 1 (got 0)");
+        observation.validate()?;
         anyhow::ensure!(cfg.amp_window > 0, "env.amp_window must be at least 1 (got 0)");
         crate::config::check_non_negative([(
             "env.reference_max_pelvis_error",
@@ -116,9 +117,8 @@ impl TaskVecEnv {
         };
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
         let default_pose = model.default_pose(build.default_pose);
-        let actor_input =
-            PolicyInput::actor(cfg.history_length, cfg.proprio.clone(), build.task_obs_in_history);
-        let critic_input = PolicyInput::critic(cfg.proprio.clone(), cfg.critic_lin_vel_scale);
+        let actor_input = observation.actor_input(build.task_obs_in_history);
+        let critic_input = observation.critic_input();
         let spec = make_spec(
             &build,
             &rewards,
@@ -150,6 +150,7 @@ impl TaskVecEnv {
             task_observation: build.task_observation,
             actor_input,
             critic_input,
+            reset_history: observation.reset_history,
             amp_layout: build.amp_layout,
             max_steps,
             task_info_dim: build.info_names.len(),

@@ -30,6 +30,9 @@ pub struct Shared {
     pub actor_input: PolicyInput,
     /// The critic's input.
     pub critic_input: PolicyInput,
+    /// An episode start refills the actor's history with its first frame
+    /// ([`crate::observe::ObservationConfig::reset_history`]).
+    pub reset_history: bool,
     /// Discriminator feature layout.
     pub amp_layout: Option<AmpLayout>,
     /// Time-out in control steps.
@@ -157,7 +160,7 @@ impl Slot {
         self.tracked = self.task.tracked_clip();
         let s = self.snapshot();
         let (frame, current) = self.actor_frame(&s, shared);
-        if shared.cfg.reset_history {
+        if shared.reset_history {
             self.history.reset(&frame);
         } else {
             self.history.push(&frame);

@@ -11,8 +11,7 @@
 //! build their inputs with it, and the deploy loop is to feed it the robot's state and the
 //! perception crate's estimates.
 //!
-//! The settings it reads are `[env]`'s `history_length` and `critic_lin_vel_scale` and
-//! `[env.proprio]`.
+//! Its settings are `[observation]` ([`super::ObservationConfig`]).
 
 use super::{PROPRIO_DIM, ProprioConfig, proprio_schema, write_proprio};
 use crate::task::{ObjectEstimate, ObsSchema, Observation, Snapshot};
@@ -41,14 +40,14 @@ pub struct InputSources<'a> {
 /// One term of a policy input.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum InputTerm {
-    /// The 108-D proprioception (spec §2.1), with `[env.proprio.noise]` added when `noisy`.
+    /// The 108-D proprioception (spec §2.1), with `[observation.proprio.noise]` added when `noisy`.
     Proprio {
         /// Whether the configured noise is added.
         noisy: bool,
     },
     /// The pelvis linear velocity in the pelvis frame × `scale` (the critic's, spec §2.3).
     BaseLinVel {
-        /// Scale (`env.critic_lin_vel_scale`, 2.0).
+        /// Scale (`observation.critic_lin_vel_scale`, 2.0).
         scale: f32,
     },
     /// The task's observation over the sources' object estimates.

@@ -74,6 +74,7 @@ pub fn build_task(task: &dyn Task, settings: &mut RunSettings, assets: &Assets) 
         settings.sim.clone(),
         settings.randomization.clone(),
         settings.env.clone(),
+        settings.observation.clone(),
     )?;
     if settings.learn.reference_actions.weight > 0.0 {
         env.offer_reference_actions()?;

@@ -92,10 +92,8 @@ impl DeployKit {
             .observation
             .take()
             .ok_or_else(|| anyhow::anyhow!("this deploy kit's input was already built"))?;
-        let env = &self.settings.env;
         Ok(DeployInput::new(
-            env.history_length,
-            env.proprio.clone(),
+            &self.settings.observation,
             observation,
             self.build.task_obs_in_history,
             (self.build.make_env)(0)?,

@@ -9,6 +9,7 @@
 use crate::config::{self, ConfigError};
 use crate::deploy::DeployConfig;
 use crate::env::EnvConfig;
+use crate::observe::ObservationConfig;
 use crate::profile::Profile;
 use crate::rewards::{RegularizationConfig, TrackingConfig};
 use crate::task::Task;
@@ -54,6 +55,8 @@ pub struct RunSettings {
     pub randomization: DomainRandomization,
     /// Task environment.
     pub env: EnvConfig,
+    /// The actor's and the critic's inputs.
+    pub observation: ObservationConfig,
     /// Regularization reward terms.
     pub regularization: RegularizationConfig,
     /// The reference-tracking shaping term.
@@ -78,6 +81,10 @@ pub fn default_table(task: &dyn Task, profile: Profile) -> Result<Table, ConfigE
         Value::Table(config::to_table("randomization", &DomainRandomization::for_profile(profile))?),
     );
     t.insert("env".into(), Value::Table(config::to_table("env", &EnvConfig::for_profile(profile))?));
+    t.insert(
+        "observation".into(),
+        Value::Table(config::to_table("observation", &ObservationConfig::for_profile(profile))?),
+    );
     let mut rewards = Table::new();
     rewards.insert(
         "regularization".into(),
@@ -122,6 +129,7 @@ impl RunSettings {
             sim: config::section(&effective, "sim")?,
             randomization: config::section(&effective, "randomization")?,
             env: config::section(&effective, "env")?,
+            observation: config::section(&effective, "observation")?,
             regularization: config::section(&rewards, "regularization")?,
             tracking: config::section(&rewards, "tracking")?,
             learn: config::section(&effective, "learn")?,

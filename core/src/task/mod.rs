@@ -13,13 +13,14 @@ mod registry;
 pub mod reset;
 mod reward;
 mod snapshot;
+mod term_masks;
 #[cfg(any(test, feature = "test-support"))]
 pub mod test_support;
 
 pub use mask::{
     EstimateState, Mask, ObjectEstimate, estimate_in_base, masked_object_observation, object_observation,
 };
-pub use observation::{ObsSchema, ObsSlice, Observation, ObservationList};
+pub use observation::{MaskFactory, ObsSchema, ObsSlice, Observation, ObservationList, ObservedObject};
 pub use registry::{TaskRegistration, UnknownTask, duplicate_names, find_task, registered_tasks};
 pub use reward::{Reward, RewardGroup, WeightedReward};
 pub use snapshot::{
@@ -88,6 +89,9 @@ impl SceneSet {
     }
 }
 
+/// Makes the per-environment part of a task for env `index`.
+pub type EnvFactory = dyn Fn(usize) -> anyhow::Result<Box<dyn TaskEnv>> + Send + Sync;
+
 /// What a task is given to build itself.
 pub struct BuildContext<'a> {
     /// The run's profile.
@@ -122,8 +126,11 @@ pub struct TaskBuild {
     pub motion: Option<Arc<MotionLib>>,
     /// Names of the per-step info values ([`TaskEnv::info`]), e.g. `success`.
     pub info_names: Vec<String>,
-    /// Creates the per-environment part of the task for env `index`.
-    pub make_env: Box<dyn Fn(usize) -> anyhow::Result<Box<dyn TaskEnv>> + Send + Sync>,
+    /// Creates the per-environment part of the task for env `index` (with the masks of the
+    /// objects the task observation's terms declare, [`TaskBuild::observation`]).
+    pub make_env: Box<EnvFactory>,
+    /// The task's own factory, before [`TaskBuild::observation`] wrapped it.
+    unmasked_env: Option<Arc<EnvFactory>>,
     /// The PD target pose of a zero action (the standing pose unless the task names another).
     pub default_pose: DefaultPose,
 }
@@ -145,6 +152,7 @@ impl TaskBuild {
             motion: None,
             info_names: Vec::new(),
             make_env: Box::new(make_env),
+            unmasked_env: None,
             default_pose: DefaultPose::Standing,
         }
     }
@@ -163,8 +171,24 @@ impl TaskBuild {
     }
 
     /// The actor's task observation, stacked in every history slot (`in_history`, the paper) or
-    /// appended once for the current step (the release).
+    /// appended once for the current step (the release). The objects its terms declare
+    /// ([`Observation::objects`]) get a mask of their own in every environment, and are the
+    /// objects the per-env part observes.
     pub fn observation(mut self, observation: impl Observation + 'static, in_history: bool) -> Self {
+        let objects = observation.objects();
+        if !objects.is_empty() || self.unmasked_env.is_some() {
+            // Wrap the task's own factory (kept aside, so a second call wraps it afresh).
+            let raw = match self.unmasked_env.take() {
+                Some(raw) => raw,
+                None => Arc::from(self.make_env),
+            };
+            self.unmasked_env = Some(raw.clone());
+            self.make_env = if objects.is_empty() {
+                Box::new(move |index| raw(index))
+            } else {
+                Box::new(move |index| term_masks::TermMaskedEnv::wrap(raw(index)?, &objects))
+            };
+        }
         self.task_observation = Box::new(observation);
         self.task_obs_in_history = in_history;
         self
@@ -208,8 +232,12 @@ pub trait TaskEnv: Send {
     /// the scene. The world's actuator delay buffer is reset by the caller afterwards.
     fn reset(&mut self, world: &mut World, rng: &mut ChaCha8Rng) -> anyhow::Result<()>;
 
-    /// The scene objects the task observation reads, in order, each with its mask.
-    fn observed_objects(&mut self) -> Vec<(&str, &mut dyn Mask)>;
+    /// The scene objects the task observation reads, in order, each with its mask. Default:
+    /// none. A task whose observation terms declare their objects ([`Observation::objects`],
+    /// the kit's terms do) leaves this alone: the env then reports the terms' objects here.
+    fn observed_objects(&mut self) -> Vec<(&str, &mut dyn Mask)> {
+        Vec::new()
+    }
 
     /// The object the discriminator features include (pose in world), if the layout has one.
     fn amp_object(&self, s: &Snapshot) -> Option<ObjectPose>;

@@ -2,16 +2,15 @@
 //! lieDown clip states), the sit-then-lie stage, termination and the success test.
 
 use crate::config::LieDownConfig;
-use crate::scene::{BED, BedPlacement, bed_seat, clip_bed, lying_spot, random_bed};
+use crate::scene::{BedPlacement, bed_seat, clip_bed, lying_spot, random_bed};
 use crate::stage::{ClipStages, StageTracker};
 use physhsi_core::motion::features::ObjectPose;
 use physhsi_core::motion::objects::yaw_quat;
 use physhsi_core::sim::{ObjectId, RobotStateWrite, World};
 use physhsi_core::task::kit::hybrid_rsi::HybridRsi;
-use physhsi_core::task::kit::object_mask::StaticObjectMask;
 use physhsi_core::task::kit::placement::ClipRelative;
 use physhsi_core::task::reset::{ResetConfig, default_root, default_state, reference_state};
-use physhsi_core::task::{Mask, SceneSet, Snapshot, TaskEnv, Termination};
+use physhsi_core::task::{SceneSet, Snapshot, TaskEnv, Termination};
 use physhsi_math::{Quat, Vec3, heading, wrap_angle};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -42,7 +41,6 @@ pub struct LieDownEnv {
     motion: Option<Arc<Motion>>,
     bed: Option<ObjectId>,
     placement: BedPlacement,
-    mask: StaticObjectMask,
     stage: StageTracker,
     reference_reset: bool,
 }
@@ -51,7 +49,6 @@ impl LieDownEnv {
     /// An environment with `cfg`; `motion` enables reference-state resets and in-distribution
     /// scenes.
     pub fn new(cfg: LieDownConfig, reset_cfg: ResetConfig, motion: Option<Arc<Motion>>) -> Self {
-        let mask = StaticObjectMask::new(cfg.mask.clone());
         let placement = BedPlacement { point: Vec3::new(3.0, 0.0, 0.4), yaw: 0.0, size: [1.6, 0.8] };
         Self {
             cfg,
@@ -59,7 +56,6 @@ impl LieDownEnv {
             motion,
             bed: None,
             placement,
-            mask,
             stage: StageTracker::default(),
             reference_reset: false,
         }
@@ -154,10 +150,6 @@ impl TaskEnv for LieDownEnv {
             let _ = world.lift_out_of_scene(MAX_START_LIFT_M);
         }
         Ok(())
-    }
-
-    fn observed_objects(&mut self) -> Vec<(&str, &mut dyn Mask)> {
-        vec![(BED, &mut self.mask as &mut dyn Mask)]
     }
 
     fn amp_object(&self, s: &Snapshot) -> Option<ObjectPose> {

@@ -21,6 +21,7 @@ use physhsi_core::motion::features::AmpLayout;
 use physhsi_core::motion::library::{LibraryOptions, MotionLib};
 use physhsi_core::motion::skills::SkillConfig;
 use physhsi_core::task::kit::hybrid_rsi::HybridRsi;
+use physhsi_core::task::kit::object_mask::StaticObjectMask;
 use physhsi_core::task::kit::object_observation::ObjectPoseObservation;
 use physhsi_core::task::kit::overrides::{default_pose_starts, official_style_weight};
 use physhsi_core::task::{BuildContext, SceneSet, Task, TaskBuild, WeightedReward};
@@ -105,7 +106,10 @@ impl Task for LieDown {
             .reward(WeightedReward::new(loco_reward(r), r.loco_weight))
             .reward(WeightedReward::new(BedSitReward::new(r), r.sit_weight))
             .reward(WeightedReward::new(LieReward::new(r), r.lie_weight))
-            .observation(ObjectPoseObservation::new(BED, 0), ctx.profile == Profile::Paper)
+            .observation(
+                ObjectPoseObservation::new(BED, StaticObjectMask::factory(cfg.mask.clone())),
+                ctx.profile == Profile::Paper,
+            )
             .style(amp_layout, lib)
             .info(INFO_NAMES))
     }

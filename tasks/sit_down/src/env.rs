@@ -6,11 +6,10 @@ use crate::scene::{ChairPlacement, random_chair, random_size};
 use physhsi_core::motion::features::ObjectPose;
 use physhsi_core::sim::{ObjectId, World};
 use physhsi_core::task::kit::hybrid_rsi::HybridRsi;
-use physhsi_core::task::kit::object_mask::StaticObjectMask;
 use physhsi_core::task::kit::placement::{ClipRelative, platform_pose, platform_top};
 use physhsi_core::task::kit::random::uniform;
 use physhsi_core::task::reset::{ResetConfig, default_root, default_state, reference_state};
-use physhsi_core::task::{Mask, SceneSet, Snapshot, TaskEnv, Termination};
+use physhsi_core::task::{SceneSet, Snapshot, TaskEnv, Termination};
 use physhsi_math::{Quat, Vec3, heading, wrap_angle};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -35,7 +34,6 @@ pub struct SitDownEnv {
     motion: Option<Arc<Motion>>,
     chair: Option<ObjectId>,
     placement: ChairPlacement,
-    mask: StaticObjectMask,
     reference_reset: bool,
     /// The sitDown clip this episode re-enacts and its start time.
     tracked: Option<(usize, f32)>,
@@ -44,9 +42,8 @@ pub struct SitDownEnv {
 impl SitDownEnv {
     /// An environment with `cfg`; `motion` enables reference-state resets.
     pub fn new(cfg: SitDownConfig, reset_cfg: ResetConfig, motion: Option<Arc<Motion>>) -> Self {
-        let mask = StaticObjectMask::new(cfg.mask.clone());
         let placement = ChairPlacement { seat: Vec3::new(2.0, 0.0, 0.45), yaw: 0.0, size: [0.4, 0.4] };
-        Self { cfg, reset_cfg, motion, chair: None, placement, mask, reference_reset: false, tracked: None }
+        Self { cfg, reset_cfg, motion, chair: None, placement, reference_reset: false, tracked: None }
     }
 
     fn place_chair(&mut self, world: &mut World) -> anyhow::Result<()> {
@@ -141,10 +138,6 @@ impl TaskEnv for SitDownEnv {
         };
         world.write_robot_state(&robot)?;
         self.place_chair(world)
-    }
-
-    fn observed_objects(&mut self) -> Vec<(&str, &mut dyn Mask)> {
-        vec![(CHAIR, &mut self.mask as &mut dyn Mask)]
     }
 
     fn amp_object(&self, s: &Snapshot) -> Option<ObjectPose> {

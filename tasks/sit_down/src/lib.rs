@@ -19,6 +19,7 @@ use physhsi_core::motion::features::AmpLayout;
 use physhsi_core::motion::library::{LibraryOptions, MotionLib};
 use physhsi_core::motion::skills::SkillConfig;
 use physhsi_core::task::kit::hybrid_rsi::HybridRsi;
+use physhsi_core::task::kit::object_mask::StaticObjectMask;
 use physhsi_core::task::kit::object_observation::ObjectPoseObservation;
 use physhsi_core::task::kit::overrides::{default_pose_starts, official_style_weight};
 use physhsi_core::task::{BuildContext, SceneSet, Task, TaskBuild, WeightedReward};
@@ -92,7 +93,10 @@ impl Task for SitDown {
         Ok(TaskBuild::new(cfg.episode_length_s, make_env)
             .reward(WeightedReward::new(loco_reward(&cfg.rewards), cfg.rewards.loco_weight))
             .reward(WeightedReward::new(sit_reward(&cfg.rewards), cfg.rewards.sit_weight))
-            .observation(ObjectPoseObservation::new(CHAIR, 0), ctx.profile == Profile::Paper)
+            .observation(
+                ObjectPoseObservation::new(CHAIR, StaticObjectMask::factory(cfg.mask.clone())),
+                ctx.profile == Profile::Paper,
+            )
             .style(amp_layout, lib)
             .info(INFO_NAMES))
     }

@@ -8,10 +8,9 @@ use physhsi_core::motion::features::ObjectPose;
 use physhsi_core::motion::rsi::StablePose;
 use physhsi_core::sim::{ObjectId, World};
 use physhsi_core::task::kit::hybrid_rsi::HybridRsi;
-use physhsi_core::task::kit::object_mask::StaticObjectMask;
 use physhsi_core::task::kit::placement::{PlatformPlacement, platform_pose};
 use physhsi_core::task::reset::{ResetConfig, default_state, noisy_joints, reference_state};
-use physhsi_core::task::{Mask, Snapshot, TaskEnv, Termination};
+use physhsi_core::task::{Snapshot, TaskEnv, Termination};
 use physhsi_math::{Quat, Vec3, heading};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -48,8 +47,6 @@ pub struct StandUpEnv {
     chair: Option<ObjectId>,
     marker: Option<ObjectId>,
     placement: PlatformPlacement,
-    mask: StaticObjectMask,
-    target_mask: StaticObjectMask,
     reference_reset: bool,
     stood_up: bool,
     reached: bool,
@@ -58,8 +55,6 @@ pub struct StandUpEnv {
 impl StandUpEnv {
     /// An environment with `cfg`; `motion` enables reference starts.
     pub fn new(cfg: StandUpConfig, reset_cfg: ResetConfig, motion: Option<Arc<Motion>>) -> Self {
-        let mask = StaticObjectMask::new(cfg.mask.clone());
-        let target_mask = StaticObjectMask::new(cfg.target_mask.clone());
         let placement = PlatformPlacement { seat: Vec3::new(0.0, 0.0, 0.45), yaw: 0.0, size: [0.5, 0.5] };
         Self {
             cfg,
@@ -68,8 +63,6 @@ impl StandUpEnv {
             chair: None,
             marker: None,
             placement,
-            mask,
-            target_mask,
             reference_reset: false,
             stood_up: false,
             reached: false,
@@ -146,10 +139,6 @@ impl TaskEnv for StandUpEnv {
         self.stood_up = false;
         self.reached = false;
         Ok(())
-    }
-
-    fn observed_objects(&mut self) -> Vec<(&str, &mut dyn Mask)> {
-        vec![(CHAIR, &mut self.mask as &mut dyn Mask), (TARGET, &mut self.target_mask as &mut dyn Mask)]
     }
 
     fn amp_object(&self, s: &Snapshot) -> Option<ObjectPose> {

@@ -25,6 +25,7 @@ use physhsi_core::motion::rsi::StablePose;
 use physhsi_core::motion::skills::SkillConfig;
 use physhsi_core::sim::DefaultPose;
 use physhsi_core::task::kit::hybrid_rsi::HybridRsi;
+use physhsi_core::task::kit::object_mask::StaticObjectMask;
 use physhsi_core::task::kit::object_observation::{ObjectPoseObservation, ObjectPositionObservation};
 use physhsi_core::task::kit::overrides::{default_pose_starts, official_style_weight};
 use physhsi_core::task::{BuildContext, ObservationList, SceneSet, Task, TaskBuild, WeightedReward};
@@ -111,8 +112,11 @@ impl Task for StandUp {
             Profile::Official => AmpLayout::STAND_UP,
         };
         let observation = ObservationList::new(vec![
-            Box::new(ObjectPoseObservation::new(CHAIR, 0)),
-            Box::new(ObjectPositionObservation::new(TARGET, 1)),
+            Box::new(ObjectPoseObservation::new(CHAIR, StaticObjectMask::factory(cfg.mask.clone()))),
+            Box::new(ObjectPositionObservation::new(
+                TARGET,
+                StaticObjectMask::factory(cfg.target_mask.clone()),
+            )),
         ]);
         let (reset_cfg, env_cfg) = (ctx.reset.clone(), cfg.clone());
         let make_env = move |_| {

@@ -9,7 +9,7 @@
 
 use super::random::{Range, random_rotation, symmetric, uniform};
 use crate::config::{check_non_negative, check_range};
-use crate::task::{EstimateState, Mask, ObjectEstimate, Pose, Snapshot, estimate_in_base};
+use crate::task::{EstimateState, Mask, MaskFactory, ObjectEstimate, Pose, Snapshot, estimate_in_base};
 use physhsi_math::{Quat, Vec3};
 use rand::RngCore;
 use serde::{Deserialize, Serialize};
@@ -96,6 +96,12 @@ impl StaticObjectMask {
             coarse_offset: Vec3::zeros(),
             rotation_offset: Quat::identity(),
         }
+    }
+
+    /// Makes a fresh mask with `cfg` for every environment (an observation term's
+    /// [`crate::task::ObservedObject::mask`]).
+    pub fn factory(cfg: ObjectMaskConfig) -> MaskFactory {
+        std::sync::Arc::new(move || Box::new(Self::new(cfg.clone())) as Box<dyn Mask>)
     }
 
     /// The episode's tag distance.
