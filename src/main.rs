@@ -6,6 +6,7 @@
 use physhsi_task_lie_down as _;
 use physhsi_task_sit_down as _;
 use physhsi_task_stand_up as _;
+use physhsi_task_stylized_loco as _;
 
 fn main() -> std::process::ExitCode {
     physhsi_core::cli::run()

@@ -11,7 +11,7 @@ fn every_built_in_task_is_registered_once() {
     let out = physhsi().arg("list").output().unwrap();
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
-    const BUILT_IN: &[&str] = &["lie_down", "sit_down", "stand_up"];
+    const BUILT_IN: &[&str] = &["lie_down", "sit_down", "stand_up", "stylized_loco"];
     for task in BUILT_IN {
         assert_eq!(text.lines().filter(|l| l.split_whitespace().next() == Some(*task)).count(), 1, "{text}");
     }

@@ -140,6 +140,7 @@ impl DeployInput {
         Snapshot {
             step: self.step,
             stage: self.task.stage(),
+            task_state: self.task.task_state(),
             dt: self.dt,
             base: BaseState { pos, rot: r.imu_rot, lin_vel: Vec3::zeros(), ang_vel: r.imu_rot * r.gyro },
             q: r.q,
@@ -164,6 +165,7 @@ impl DeployInput {
         let mut s = self.snapshot(r, loc);
         self.task.advance(&s);
         s.stage = self.task.stage();
+        s.task_state = self.task.task_state();
         let mut objects = Perceived(self.task.as_mut());
         let mut src = InputSources {
             snapshot: &s,

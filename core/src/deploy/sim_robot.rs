@@ -256,6 +256,7 @@ impl SimRobot {
     fn snapshot(&self) -> Snapshot {
         let mut s = capture(&self.world, &self.memory, self.steps);
         s.stage = self.task.stage();
+        s.task_state = self.task.task_state();
         s
     }
 
@@ -264,6 +265,7 @@ impl SimRobot {
         let mut s = self.snapshot();
         self.task.advance(&s);
         s.stage = self.task.stage();
+        s.task_state = self.task.task_state();
         remember(&mut self.memory, &self.world, &s);
         if let Some(reason) = self.task.termination(&s) {
             self.finish(reason.to_string(), Some(&s));

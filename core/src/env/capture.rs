@@ -70,6 +70,7 @@ pub fn capture(world: &World, memory: &StepMemory, step: u32) -> Snapshot {
     Snapshot {
         step,
         stage: 0,
+        task_state: Vec::new(),
         dt: cfg.dt * cfg.decimation as f32,
         base: BaseState {
             pos: robot.root_pos,

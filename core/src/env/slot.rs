@@ -138,7 +138,9 @@ impl Slot {
 
     /// The snapshot of the current state.
     pub fn snapshot(&self) -> Snapshot {
-        capture(&self.world, &self.memory, self.step)
+        let mut s = capture(&self.world, &self.memory, self.step);
+        s.task_state = self.task.task_state();
+        s
     }
 
     /// Starts a new episode and returns its first (actor, critic) observation.
@@ -251,6 +253,7 @@ impl Slot {
         self.step += 1;
         self.task.advance(&s);
         s.stage = self.task.stage();
+        s.task_state = self.task.task_state();
         s.reference = self.reference_target(&s, shared);
         for (k, w) in shared.rewards.iter().enumerate() {
             let v = w.term.compute(&s);

@@ -54,14 +54,15 @@ pub fn smoke_train(
 }
 
 /// Evaluates the latest checkpoint in `dir` by the task's protocol on in-distribution scenes,
-/// `episodes` episodes of `episode_length_s`, one seed.
+/// `episodes` episodes of `episode_length_s`, one seed, with `extra` overrides laid after the
+/// protocol's.
 pub fn smoke_evaluation(
     task: &dyn Task,
     name: &str,
     assets: &Assets,
     dir: &Path,
-    episodes: usize,
-    episode_length_s: f32,
+    (episodes, episode_length_s): (usize, f32),
+    extra: &[&str],
 ) -> anyhow::Result<EvalReport> {
     let checkpoint =
         latest_checkpoint(dir).ok_or_else(|| anyhow::anyhow!("no checkpoint in {}", dir.display()))?;
@@ -78,6 +79,7 @@ pub fn smoke_evaluation(
         .evaluation_overrides(SceneSet::InDistribution)
         .into_iter()
         .chain([format!("task.episode_length_s={episode_length_s}")])
+        .chain(extra.iter().map(|s| s.to_string()))
         .collect();
     let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
     evaluate(task, name, smoke_settings(task, &sets), assets, &plan)

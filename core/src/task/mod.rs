@@ -264,6 +264,13 @@ pub trait TaskEnv: Send {
         0
     }
 
+    /// Values published to the rewards and observation terms as [`Snapshot::task_state`],
+    /// after [`TaskEnv::advance`] and at an episode start: per-episode task inputs that are no
+    /// scene object, such as a velocity command the env samples and resamples. Default: none.
+    fn task_state(&self) -> Vec<f32> {
+        Vec::new()
+    }
+
     /// `Some(reason)` when the episode must end now (not the time-out).
     fn termination(&self, s: &Snapshot) -> Option<Termination>;
 

@@ -220,6 +220,11 @@ pub struct Snapshot {
     /// terms can switch on it.
     #[serde(default)]
     pub stage: u32,
+    /// Values the task's per-env part publishes to its rewards and observation terms
+    /// ([`crate::task::TaskEnv::task_state`], read after [`crate::task::TaskEnv::advance`]),
+    /// e.g. the velocity command a locomotion task samples; empty for most tasks.
+    #[serde(default)]
+    pub task_state: Vec<f32>,
     /// Control period (s), 0.02 at 50 Hz.
     pub dt: f32,
     /// Pelvis state.

@@ -63,6 +63,10 @@ impl TaskEnv for TermMaskedEnv {
         self.inner.stage()
     }
 
+    fn task_state(&self) -> Vec<f32> {
+        self.inner.task_state()
+    }
+
     fn termination(&self, s: &Snapshot) -> Option<Termination> {
         self.inner.termination(s)
     }

@@ -11,6 +11,7 @@ pub fn resting_snapshot() -> Snapshot {
     Snapshot {
         step: 0,
         stage: 0,
+        task_state: Vec::new(),
         dt: 0.02,
         base: BaseState::at_rest(pelvis, Quat::identity()),
         q: [0.0; NUM_JOINTS],

@@ -68,7 +68,7 @@ fn lie_down_trains_and_evaluates() {
     // (`Snapshot::stage`): the lying terms are earned too.
     assert!(sit > 0.0, "no r_sit in {rows:?}");
     assert!(stage > 0.0 && lie > 0.0, "lying stage {stage}, lying terms {lie}");
-    let report = smoke_evaluation(&LieDown, "lie_down", &assets, dir.path(), 4, 0.5).unwrap();
+    let report = smoke_evaluation(&LieDown, "lie_down", &assets, dir.path(), (4, 0.5), &[]).unwrap();
     assert_eq!(report.end_reasons.values().sum::<usize>(), 4);
     assert_eq!(report.reference_start_episodes, 0);
     // Half a second from a standing start ≥ 0.9 m from the bed never lies on it.

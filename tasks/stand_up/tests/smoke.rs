@@ -67,7 +67,7 @@ fn stand_up_trains_and_evaluates() {
         let standup = terms["standup"].as_f64().unwrap();
         assert!(standup > 0.05 && standup <= 1.0, "standup {standup}");
     }
-    let report = smoke_evaluation(&StandUp, "stand_up", &assets, dir.path(), 4, 0.5).unwrap();
+    let report = smoke_evaluation(&StandUp, "stand_up", &assets, dir.path(), (4, 0.5), &[]).unwrap();
     assert_eq!(report.end_reasons.values().sum::<usize>(), 4);
     assert_eq!(report.reference_start_episodes, 0);
     // Half a second from a seated start never reaches a goal 4–6 m away.

@@ -1,0 +1,87 @@
+//! The CI smoke run of stylized_loco on the release's style clips: the actor sees the command in
+//! every history slot, the env publishes the command it draws, a short training run logs finite
+//! tracking terms, the evaluation runs, and a third style made of nothing but a folder (copies
+//! of released clips and a `style.toml`) trains and evaluates with no code change.
+
+use physhsi_core::learn::env::VecEnv;
+use physhsi_core::run::build_task;
+use physhsi_core::run::smoke::{smoke_evaluation, smoke_settings, smoke_train};
+use physhsi_task_stylized_loco::StylizedLoco;
+use physhsi_task_stylized_loco::rewards::command;
+
+/// The actor's task block is the command, once per history slot; a default start's command is
+/// in the style's ranges with the zeroing rules applied.
+#[test]
+fn the_actor_sees_the_command_the_env_draws() {
+    let Some(assets) = physhsi_assets::for_test("the_actor_sees_the_command_the_env_draws") else { return };
+    let mut s = smoke_settings(&StylizedLoco, &["task.reference_probability=0.0", "task.style=highknee"]);
+    let mut built = build_task(&StylizedLoco, &mut s, &assets).unwrap();
+    let spec = built.env.spec().clone();
+    for slot in 0..5 {
+        let (at, len) = spec
+            .actor_obs
+            .find(&format!("history[t-{slot}].task.command"))
+            .unwrap_or_else(|| panic!("no command in history slot {slot}: {:?}", spec.actor_obs));
+        assert_eq!(len, 3, "slot {slot} at {at}");
+    }
+    let obs = built.env.reset(7).unwrap();
+    let (at, _) = spec.actor_obs.find("history[t-0].task.command").unwrap();
+    for i in 0..built.env.num_envs() {
+        let snap = built.env.snapshot(i).unwrap();
+        let [x, y, w] = command(&snap);
+        assert!(x.abs() <= 0.6 && y.abs() <= 0.6 && w.abs() <= 0.5, "env {i}: {x} {y} {w}");
+        assert!(x.hypot(y) > 0.2 || (x == 0.0 && y == 0.0), "env {i}: not zeroed: {x} {y}");
+        let row = &obs.actor.row(i)[at..at + 3];
+        assert_eq!(row, [x, y, w], "env {i}: the observation shows another command");
+    }
+}
+
+/// A short training run of the built-in dinosaur style, then the evaluation protocol.
+#[test]
+fn stylized_loco_trains_and_evaluates() {
+    let Some(assets) = physhsi_assets::for_test("stylized_loco_trains_and_evaluates") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let rows = smoke_train(&StylizedLoco, &assets, dir.path(), 3, &[]).unwrap();
+    assert_eq!(rows.len(), 3);
+    for row in &rows {
+        let terms = row["reward_terms"].as_object().expect("reward_terms");
+        for name in ["tracking_lin_vel", "tracking_ang_vel"] {
+            let v = terms[name].as_f64().unwrap_or(f64::NAN);
+            assert!(v > 0.0 && v <= 1.0, "reward term {name} = {v} in {row}");
+        }
+        assert!(row["info"]["command_speed"].as_f64().unwrap() > 0.0, "commands are drawn: {row}");
+    }
+    let report =
+        smoke_evaluation(&StylizedLoco, "stylized_loco", &assets, dir.path(), (4, 0.5), &[]).unwrap();
+    assert_eq!(report.end_reasons.values().sum::<usize>(), 4);
+    assert_eq!(report.reference_start_episodes, 0);
+}
+
+/// A style of one's own is data: a folder with copies of two released clips and a style.toml.
+#[test]
+fn a_style_made_of_a_folder_trains_and_evaluates() {
+    let Some(assets) = physhsi_assets::for_test("a_style_made_of_a_folder_trains_and_evaluates") else {
+        return;
+    };
+    let style = tempfile::tempdir().unwrap();
+    let clips = assets.dataset_dir().join("dataset_styleloco");
+    for (src, dst) in [("Dinosaur_FW.pt", "forward.pt"), ("HighKnees_SW.pt", "sideways.pt")] {
+        std::fs::copy(clips.join(src), style.path().join(dst)).unwrap();
+    }
+    let text = "name = \"mixed\"\ndescription = \"dinosaur forward, high-knee sideways\"\n\
+                lin_vel_x = [0.0, 0.5]\nlin_vel_y = [-0.3, 0.3]\nang_vel_z = [0.0, 0.0]\n\
+                [[clips]]\nfile = \"forward.pt\"\nweight = 2.0\n\
+                [[clips]]\nfile = \"sideways.pt\"\nweight = 1.0\n";
+    std::fs::write(style.path().join("style.toml"), text).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let set = format!("task.style_dir={}", style.path().display());
+    let rows = smoke_train(&StylizedLoco, &assets, dir.path(), 2, &[&set]).unwrap();
+    assert_eq!(rows.len(), 2);
+    // The yaw-rate range is [0, 0]: every command's ω is zero and r_ang is paid for not turning.
+    assert!(rows.iter().all(|r| r["reward_terms"]["tracking_ang_vel"].as_f64().unwrap() > 0.0));
+    let written = std::fs::read_to_string(dir.path().join("config.toml")).unwrap();
+    assert!(written.contains(&style.path().display().to_string()), "the run's config names the style folder");
+    let report =
+        smoke_evaluation(&StylizedLoco, "stylized_loco", &assets, dir.path(), (2, 0.5), &[&set]).unwrap();
+    assert_eq!(report.end_reasons.values().sum::<usize>(), 2);
+}
