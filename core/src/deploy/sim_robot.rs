@@ -241,7 +241,7 @@ impl SimRobot {
         }
         self.blow_ups += 1;
         if self.stage == Stage::Running {
-            self.finish("blow_up".into(), None);
+            self.finish(crate::env::BLOW_UP.into(), None);
             Ok(())
         } else {
             self.reset()
@@ -270,7 +270,7 @@ impl SimRobot {
         if let Some(reason) = self.task.termination(&s) {
             self.finish(reason.to_string(), Some(&s));
         } else if self.steps >= self.episode_steps {
-            self.finish("time_out".into(), Some(&s));
+            self.finish(crate::env::TIME_OUT.into(), Some(&s));
         }
     }
 

@@ -56,6 +56,19 @@ pub struct EpisodeEnd {
     pub reference_start: bool,
 }
 
+/// The end reason of an episode that ran to its time limit.
+pub const TIME_OUT: &str = "time_out";
+/// The end reason of an episode whose physics blew up (reset, never a termination).
+pub const BLOW_UP: &str = "blow_up";
+
+impl EpisodeEnd {
+    /// Whether the task's termination test ended the episode (a fall, a lost track), not the
+    /// time limit or a blow-up.
+    pub fn terminated(&self) -> bool {
+        self.reason != TIME_OUT && self.reason != BLOW_UP
+    }
+}
+
 /// A batch of task environments.
 pub struct TaskVecEnv {
     slots: Vec<Slot>,
@@ -331,7 +344,7 @@ fn make_spec(
         ObsSchema::new(slices)
     });
     let mut info_names = build.info_names.clone();
-    info_names.push("blow_up".to_string());
+    info_names.push(BLOW_UP.to_string());
     EnvSpec {
         actor_obs: inputs.0.schema(task),
         critic_obs: inputs.1.schema(task),
@@ -469,7 +482,7 @@ impl TaskVecEnv {
             timeouts.push(o.timeout);
             self.step_seconds.0 += o.physics_s;
             self.step_seconds.1 += o.other_s;
-            if o.reason == Some("blow_up") {
+            if o.reason == Some(BLOW_UP) {
                 self.blowups += 1;
             }
             if let Some(reason) = o.reason {

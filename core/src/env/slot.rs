@@ -232,7 +232,7 @@ impl Slot {
         if blown {
             out.done = true;
             out.timeout = true;
-            out.reason = Some("blow_up");
+            out.reason = Some(super::BLOW_UP);
             out.info[shared.task_info_dim] = 1.0;
             if let Some(window) = self.amp.as_ref() {
                 window.extend_flat(&mut out.amp);
@@ -288,7 +288,7 @@ impl Slot {
         if termination.is_some() || timeout {
             out.done = true;
             out.timeout = termination.is_none();
-            out.reason = Some(termination.unwrap_or("time_out"));
+            out.reason = Some(termination.unwrap_or(super::TIME_OUT));
             out.success = self.task.success(&s);
             out.reference_start = self.task.started_from_reference();
             out.terminal_actor = Some(actor);

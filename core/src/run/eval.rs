@@ -99,6 +99,15 @@ pub struct EvalReport {
     pub mean_episode_length_s: f32,
     /// How episodes ended.
     pub end_reasons: BTreeMap<String, usize>,
+    /// Episodes the task's success test graded (0 for a task without one, such as
+    /// command-following locomotion: its success fields then say nothing).
+    pub graded_episodes: usize,
+    /// Episodes ended by the task's termination test (a fall: tilt, a low pelvis, …), per
+    /// minute of evaluated time.
+    pub terminations_per_minute: f32,
+    /// The mean over every evaluated step of each per-step info value the task reports (e.g.
+    /// stylized_loco's velocity-tracking errors).
+    pub info_means: BTreeMap<String, f32>,
     /// Naturalness.
     pub naturalness: Naturalness,
     /// Physics blow-ups during evaluation.
@@ -180,6 +189,10 @@ pub fn evaluate(
     let mut reference_start_episodes = 0;
     let mut expert_windows = None;
     let mut trajectories: Vec<Trajectory> = Vec::new();
+    let (mut graded, mut terminations) = (0usize, 0usize);
+    let mut info_sums: Vec<f64> = Vec::new();
+    let mut info_steps = 0u64;
+    let mut info_names: Vec<String> = Vec::new();
     let bar = std::io::IsTerminal::is_terminal(&std::io::stderr()).then(|| {
         let b = indicatif::ProgressBar::new((plan.seeds * plan.episodes) as u64);
         b.set_style(
@@ -217,6 +230,16 @@ pub fn evaluate(
             anyhow::ensure!(guard < 10_000_000, "evaluation did not finish");
             let actions = policy.act(&obs.actor)?;
             let out = built.env.step(&actions)?;
+            if info_names.is_empty() {
+                info_names = built.env.spec().info_names.clone();
+                info_sums = vec![0.0; info_names.len()];
+            }
+            for i in 0..n {
+                for (sum, v) in info_sums.iter_mut().zip(out.info.row(i)) {
+                    *sum += *v as f64;
+                }
+            }
+            info_steps += n as u64;
             if let Some(amp) = &out.amp {
                 amp_dim = amp.cols;
                 if guard.is_multiple_of(10) && policy_windows.len() < 512 * amp.cols {
@@ -288,6 +311,8 @@ pub fn evaluate(
                 steps_total += end.steps as u64;
                 reference_start_episodes += usize::from(end.reference_start);
                 *reasons.entry(end.reason.to_string()).or_default() += 1;
+                graded += usize::from(end.success.is_some());
+                terminations += usize::from(end.terminated());
                 if success {
                     successes += 1;
                 }
@@ -332,6 +357,13 @@ pub fn evaluate(
         success_rate_per_seed: per_seed,
         mean_episode_length_s: steps_total as f32 * policy.spec.dt / episodes_total.max(1) as f32,
         end_reasons: reasons,
+        graded_episodes: graded,
+        terminations_per_minute: terminations as f32 / (steps_total as f32 * policy.spec.dt / 60.0).max(1e-9),
+        info_means: info_names
+            .into_iter()
+            .zip(info_sums)
+            .map(|(k, v)| (k, (v / info_steps.max(1) as f64) as f32))
+            .collect(),
         naturalness: Naturalness {
             disc_feature_nn_distance: nn,
             disc_feature_nn_distance_reference: nn_ref,
@@ -363,15 +395,25 @@ fn markdown(r: &EvalReport) -> String {
         "# Evaluation of `{}`\n\ncheckpoint `{}`, {} seeds × {} episodes, scenes `{}`, starts `{}`\n\n",
         r.task, r.checkpoint, r.seeds, r.episodes, r.scenes, r.starts
     );
+    s += &if r.graded_episodes > 0 {
+        format!(
+            "- success rate: **{:.1} % ± {:.1} %** (95 % interval {:.1}–{:.1} %)\n",
+            100.0 * r.success_rate_mean,
+            100.0 * r.success_rate_std,
+            100.0 * r.success_rate_ci95[0],
+            100.0 * r.success_rate_ci95[1],
+        )
+    } else {
+        "- success rate: the task has no success test\n".to_string()
+    };
     s += &format!(
-        "- success rate: **{:.1} % ± {:.1} %** (95 % interval {:.1}–{:.1} %)\n- mean episode length: {:.2} s\n- blow-ups: {}\n\n",
-        100.0 * r.success_rate_mean,
-        100.0 * r.success_rate_std,
-        100.0 * r.success_rate_ci95[0],
-        100.0 * r.success_rate_ci95[1],
-        r.mean_episode_length_s,
-        r.blowups
+        "- mean episode length: {:.2} s\n- terminations (falls) per minute: {:.2}\n- blow-ups: {}\n",
+        r.mean_episode_length_s, r.terminations_per_minute, r.blowups
     );
+    for (k, v) in &r.info_means {
+        s += &format!("- mean {k}: {v:.3}\n");
+    }
+    s += "\n";
     s += "| end reason | episodes |\n|---|---|\n";
     for (k, v) in &r.end_reasons {
         s += &format!("| {k} | {v} |\n");

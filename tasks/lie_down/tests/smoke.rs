@@ -71,6 +71,8 @@ fn lie_down_trains_and_evaluates() {
     let report = smoke_evaluation(&LieDown, "lie_down", &assets, dir.path(), (4, 0.5), &[]).unwrap();
     assert_eq!(report.end_reasons.values().sum::<usize>(), 4);
     assert_eq!(report.reference_start_episodes, 0);
+    // Every episode but a blown-up one is graded by the success test.
+    assert_eq!(report.graded_episodes, 4 - report.end_reasons.get("blow_up").copied().unwrap_or(0));
     // Half a second from a standing start ≥ 0.9 m from the bed never lies on it.
     assert_eq!(report.success_rate_mean, 0.0);
 }

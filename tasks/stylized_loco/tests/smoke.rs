@@ -55,6 +55,21 @@ fn stylized_loco_trains_and_evaluates() {
         smoke_evaluation(&StylizedLoco, "stylized_loco", &assets, dir.path(), (4, 0.5), &[]).unwrap();
     assert_eq!(report.end_reasons.values().sum::<usize>(), 4);
     assert_eq!(report.reference_start_episodes, 0);
+    // No success test: the report says so, and gives the tracking errors and the falls.
+    assert_eq!(report.graded_episodes, 0);
+    for key in ["command_speed", "lin_vel_error", "ang_vel_error"] {
+        let v = report.info_means.get(key).copied().unwrap_or(f32::NAN);
+        assert!(v.is_finite() && v >= 0.0, "{key} = {v}: {:?}", report.info_means);
+    }
+    let falls: usize =
+        report.end_reasons.iter().filter(|(k, _)| *k != "time_out" && *k != "blow_up").map(|(_, v)| v).sum();
+    let minutes = report.mean_episode_length_s * 4.0 / 60.0;
+    assert!(
+        (report.terminations_per_minute - falls as f32 / minutes).abs()
+            < 1e-3 * (1.0 + report.terminations_per_minute)
+    );
+    let md = std::fs::read_to_string(dir.path().join("eval/eval.md")).unwrap();
+    assert!(md.contains("no success test") && md.contains("mean lin_vel_error"), "{md}");
 }
 
 /// A style of one's own is data: a folder with copies of two released clips and a style.toml.
