@@ -193,6 +193,8 @@ pub fn evaluate(
     let mut info_sums: Vec<f64> = Vec::new();
     let mut info_steps = 0u64;
     let mut info_names: Vec<String> = Vec::new();
+    // Env 0's first episode of seed 0, one info row per step, for `info_traces.png`.
+    let (mut trace, mut tracing_env0): (Vec<Vec<f32>>, bool) = (Vec::new(), true);
     let bar = std::io::IsTerminal::is_terminal(&std::io::stderr()).then(|| {
         let b = indicatif::ProgressBar::new((plan.seeds * plan.episodes) as u64);
         b.set_style(
@@ -240,6 +242,10 @@ pub fn evaluate(
                 }
             }
             info_steps += n as u64;
+            if seed == 0 && tracing_env0 {
+                trace.push(out.info.row(0).to_vec());
+                tracing_env0 = !built.env.last_episode_ends().iter().any(|e| e.env == 0);
+            }
             if let Some(amp) = &out.amp {
                 amp_dim = amp.cols;
                 if guard.is_multiple_of(10) && policy_windows.len() < 512 * amp.cols {
@@ -360,7 +366,8 @@ pub fn evaluate(
         graded_episodes: graded,
         terminations_per_minute: terminations as f32 / (steps_total as f32 * policy.spec.dt / 60.0).max(1e-9),
         info_means: info_names
-            .into_iter()
+            .iter()
+            .cloned()
             .zip(info_sums)
             .map(|(k, v)| (k, (v / info_steps.max(1) as f64) as f32))
             .collect(),
@@ -381,6 +388,17 @@ pub fn evaluate(
             plan.starts
         );
         super::trajectories::plot(&plan.out_dir.join("trajectories.png"), &title, &trajectories)?;
+    }
+    let panels = super::info_traces::panels(&info_names, &[crate::env::BLOW_UP]);
+    if !panels.is_empty() && trace.len() > 1 {
+        let title = format!("{task_name}: info values of one episode (dashed: the command)");
+        super::info_traces::plot(
+            &plan.out_dir.join("info_traces.png"),
+            &title,
+            &panels,
+            policy.spec.dt,
+            &trace,
+        )?;
     }
     physhsi_files::write_atomic(
         &plan.out_dir.join("eval.json"),

@@ -6,6 +6,7 @@ pub mod curves;
 pub mod deploy;
 pub mod eval;
 pub mod export;
+pub mod info_traces;
 pub mod milestones;
 mod settings;
 #[cfg(any(test, feature = "test-support"))]

@@ -15,9 +15,20 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::sync::Arc;
 
-/// Info values stylized_loco reports every step: the commanded planar speed and the planar
-/// velocity error (m/s, pelvis frame), and the commanded and measured yaw rate error (rad/s).
-pub const INFO_NAMES: [&str; 3] = ["command_speed", "lin_vel_error", "ang_vel_error"];
+/// Info values stylized_loco reports every step: the commanded planar speed, the planar
+/// velocity and yaw-rate errors (pelvis frame), and the commanded and measured velocities
+/// (`command_<name>` beside `<name>`: the evaluation draws each pair in one panel).
+pub const INFO_NAMES: [&str; 9] = [
+    "command_speed",
+    "lin_vel_error",
+    "ang_vel_error",
+    "command_vel_x",
+    "vel_x",
+    "command_vel_y",
+    "vel_y",
+    "command_yaw_rate",
+    "yaw_rate",
+];
 
 /// One stylized_loco environment.
 pub struct StyleLocoEnv {
@@ -76,14 +87,12 @@ impl TaskEnv for StyleLocoEnv {
         };
         world.write_robot_state(&robot)?;
         self.command_rng = ChaCha8Rng::seed_from_u64(rng.random());
-        self.command = self.sampler.draw(&mut self.command_rng);
+        self.command = self.sampler.start(&mut self.command_rng);
         Ok(())
     }
 
     fn advance(&mut self, s: &Snapshot) {
-        if self.sampler.due(s.step, s.dt) {
-            self.command = self.sampler.draw(&mut self.command_rng);
-        }
+        self.command = self.sampler.next(s.step, s.dt, self.command, &mut self.command_rng);
     }
 
     fn task_state(&self) -> Vec<f32> {
@@ -101,9 +110,18 @@ impl TaskEnv for StyleLocoEnv {
     fn info(&self, s: &Snapshot, out: &mut [f32]) {
         let [cx, cy, cw] = command(s);
         let v = s.base.lin_vel_local();
-        out[0] = cx.hypot(cy);
-        out[1] = (v.x - cx).hypot(v.y - cy);
-        out[2] = (s.base.ang_vel_local().z - cw).abs();
+        let w = s.base.ang_vel_local().z;
+        out[..9].copy_from_slice(&[
+            cx.hypot(cy),
+            (v.x - cx).hypot(v.y - cy),
+            (w - cw).abs(),
+            cx,
+            v.x,
+            cy,
+            v.y,
+            cw,
+            w,
+        ]);
     }
 
     fn tracked_clip(&self) -> Option<(usize, f32)> {
@@ -157,12 +175,10 @@ mod tests {
         s.task_state = vec![0.3, 0.4, 0.2];
         s.base.lin_vel = Vec3::new(0.3, 0.0, 0.0);
         s.base.ang_vel = Vec3::new(0.0, 0.0, -0.1);
-        let mut out = [0.0; 3];
+        let mut out = [0.0; 9];
         e.info(&s, &mut out);
-        assert!(
-            (out[0] - 0.5).abs() < 1e-6 && (out[1] - 0.4).abs() < 1e-6 && (out[2] - 0.3).abs() < 1e-6,
-            "{out:?}"
-        );
+        let want = [0.5, 0.4, 0.3, 0.3, 0.3, 0.4, 0.0, 0.2, -0.1];
+        assert!(out.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-6), "{out:?}");
     }
 
     #[test]

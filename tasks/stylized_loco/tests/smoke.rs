@@ -70,6 +70,10 @@ fn stylized_loco_trains_and_evaluates() {
     );
     let md = std::fs::read_to_string(dir.path().join("eval/eval.md")).unwrap();
     assert!(md.contains("no success test") && md.contains("mean lin_vel_error"), "{md}");
+    assert!(
+        dir.path().join("eval/info_traces.png").is_file(),
+        "the commanded and measured velocities are drawn"
+    );
 }
 
 /// A style of one's own is data: a folder with copies of two released clips and a style.toml.
