@@ -290,3 +290,26 @@ fn deploy_drives_the_simulated_robot_of_another_process() {
         "{deploy_report}"
     );
 }
+
+#[test]
+fn styles_are_listed_and_picked_by_name() {
+    let out = physhsi().arg("list").output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    for style in ["--style dinosaur", "--style highknee"] {
+        assert!(text.contains(style), "{text}");
+    }
+    let out = physhsi().args(["config", "stylized_loco", "--style", "highknee"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("style = \"highknee\""));
+    // --set still wins over the style's overrides.
+    let out = physhsi()
+        .args(["config", "stylized_loco", "--style", "highknee", "--set", "task.style=dinosaur"])
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&out.stdout).contains("style = \"dinosaur\""));
+    let out = physhsi().args(["config", "stylized_loco", "--style", "moonwalk"]).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("moonwalk") && err.contains("dinosaur, highknee"), "{err}");
+    let out = physhsi().args(["config", "sit_down", "--style", "dinosaur"]).output().unwrap();
+    assert!(String::from_utf8_lossy(&out.stderr).contains("offers no styles"));
+}

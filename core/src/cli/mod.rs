@@ -242,6 +242,9 @@ fn list_tasks() -> anyhow::Result<()> {
     let width = tasks.iter().map(|t| t.name.len()).max().unwrap_or(0);
     for t in tasks {
         say!("{:width$}  {}", t.name, t.description);
+        for style in (t.make)().styles() {
+            say!("{:width$}    --style {}: {}", "", style.name, style.description);
+        }
     }
     Ok(())
 }

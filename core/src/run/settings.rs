@@ -31,16 +31,35 @@ pub struct ConfigLayers {
     /// Override one key: `--set learn.ppo.learning_rate=3e-4` (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
+    /// One of the task's reference-motion styles (`physhsi list` shows them); its overrides
+    /// come before `--set`.
+    #[arg(long)]
+    pub style: Option<String>,
 }
 
 impl ConfigLayers {
     /// The effective settings of `task`, with `extra` `key=value` overrides after the user's.
     pub fn settings(&self, task: &dyn Task, extra: &[String]) -> anyhow::Result<RunSettings> {
         let mut sets = Vec::new();
-        for s in self.sets.iter().chain(extra) {
+        for s in self.style_overrides(task)?.iter().chain(&self.sets).chain(extra) {
             sets.push(config::parse_set(s)?);
         }
         Ok(RunSettings::build(task, self.profile, self.config.as_deref(), &sets)?)
+    }
+
+    /// The overrides of the `--style` asked for (none without one); an error naming the
+    /// task's styles when it has no such style.
+    fn style_overrides(&self, task: &dyn Task) -> anyhow::Result<Vec<String>> {
+        let Some(name) = &self.style else { return Ok(Vec::new()) };
+        let styles = task.styles();
+        match styles.iter().find(|s| &s.name == name) {
+            Some(style) => Ok(style.overrides.clone()),
+            None if styles.is_empty() => anyhow::bail!("--style {name}: this task offers no styles"),
+            None => {
+                let names: Vec<&str> = styles.iter().map(|s| s.name.as_str()).collect();
+                anyhow::bail!("--style {name}: no such style of this task (its styles: {})", names.join(", "))
+            }
+        }
     }
 }
 

@@ -67,6 +67,23 @@ pub trait Task: Send + Sync {
     fn reference_start_overrides(&self) -> Option<Vec<String>> {
         None
     }
+
+    /// The reference-motion styles the task offers (`physhsi list` shows them, `--style
+    /// <name>` picks one). Default: none.
+    fn styles(&self) -> Vec<TaskStyle> {
+        Vec::new()
+    }
+}
+
+/// A named reference-motion style of a task ([`Task::styles`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TaskStyle {
+    /// The name `--style` takes.
+    pub name: String,
+    /// One line about it.
+    pub description: String,
+    /// The `key=value` overrides that pick it, laid before the command line's `--set`.
+    pub overrides: Vec<String>,
 }
 
 /// The scene distributions of the paper's evaluation (§V-A).

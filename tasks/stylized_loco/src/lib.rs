@@ -28,7 +28,7 @@ use physhsi_core::motion::features::AmpLayout;
 use physhsi_core::motion::library::{LibraryOptions, MotionLib};
 use physhsi_core::task::kit::hybrid_rsi::HybridRsi;
 use physhsi_core::task::kit::overrides::{default_pose_starts, official_style_weight};
-use physhsi_core::task::{BuildContext, SceneSet, Task, TaskBuild, WeightedReward};
+use physhsi_core::task::{BuildContext, SceneSet, Task, TaskBuild, TaskStyle, WeightedReward};
 use rewards::{AngVelTracking, LinVelTracking};
 use std::sync::Arc;
 use style::{LocatedStyle, STYLE_SKILL};
@@ -42,7 +42,7 @@ pub struct StylizedLoco;
 
 physhsi_core::register_task!(
     NAME,
-    "follow a velocity command with a 100STYLE gait (task.style: dinosaur, highknee; task.style_dir: your own)",
+    "follow a velocity command with a 100STYLE gait (--style; --set task.style_dir=<folder> for your own)",
     || Box::new(StylizedLoco)
 );
 
@@ -82,6 +82,20 @@ impl Task for StylizedLoco {
 
     fn reference_start_overrides(&self) -> Option<Vec<String>> {
         Some(vec!["task.reference_probability=1.0".into()])
+    }
+
+    fn styles(&self) -> Vec<TaskStyle> {
+        style::BUILT_IN
+            .iter()
+            .filter_map(|(name, text)| {
+                let style = style::Style::parse(text, name).ok()?;
+                Some(TaskStyle {
+                    name: name.to_string(),
+                    description: style.description,
+                    overrides: vec![format!("task.style={name}"), "task.style_dir=".into()],
+                })
+            })
+            .collect()
     }
 
     fn build(&self, ctx: &BuildContext<'_>) -> anyhow::Result<TaskBuild> {
