@@ -106,7 +106,7 @@ pub struct EvalReport {
     /// minute of evaluated time.
     pub terminations_per_minute: f32,
     /// The mean over every evaluated step of each per-step info value the task reports (e.g.
-    /// stylized_loco's velocity-tracking errors).
+    /// a command-following task's velocity-tracking errors).
     pub info_means: BTreeMap<String, f32>,
     /// Naturalness.
     pub naturalness: Naturalness,
