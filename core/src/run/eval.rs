@@ -369,6 +369,7 @@ pub fn evaluate(
             .iter()
             .cloned()
             .zip(info_sums)
+            .filter(|(k, _)| k != crate::env::BLOW_UP)
             .map(|(k, v)| (k, (v / info_steps.max(1) as f64) as f32))
             .collect(),
         naturalness: Naturalness {
@@ -391,7 +392,11 @@ pub fn evaluate(
     }
     let panels = super::info_traces::panels(&info_names, &[crate::env::BLOW_UP]);
     if !panels.is_empty() && trace.len() > 1 {
-        let title = format!("{task_name}: info values of one episode (dashed: the command)");
+        let commands = panels.iter().any(|p| p.command.is_some());
+        let title = format!(
+            "{task_name}: info values of one episode{}",
+            if commands { " (dashed: the command)" } else { "" }
+        );
         super::info_traces::plot(
             &plan.out_dir.join("info_traces.png"),
             &title,

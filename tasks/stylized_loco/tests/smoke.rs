@@ -71,6 +71,11 @@ fn stylized_loco_trains_and_evaluates() {
     let md = std::fs::read_to_string(dir.path().join("eval/eval.md")).unwrap();
     assert!(md.contains("no success test") && md.contains("mean lin_vel_error"), "{md}");
     assert!(
+        !report.info_means.contains_key("blow_up"),
+        "blow-ups are counted apart: {:?}",
+        report.info_means
+    );
+    assert!(
         dir.path().join("eval/info_traces.png").is_file(),
         "the commanded and measured velocities are drawn"
     );
