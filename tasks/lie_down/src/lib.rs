@@ -62,7 +62,7 @@ impl Task for LieDown {
 
     fn evaluation_overrides(&self, scenes: SceneSet) -> Vec<String> {
         // Default-pose starts at rest, the bed drawn from `scenes`.
-        let mut sets = default_pose_starts();
+        let mut sets = default_pose_starts("task.rsi.reference_probability");
         sets.push(format!("task.scene.mode={}", scenes.as_str()));
         sets
     }

@@ -49,7 +49,7 @@ impl Task for SitDown {
 
     fn evaluation_overrides(&self, scenes: SceneSet) -> Vec<String> {
         // The paper evaluates from the default pose at rest with the chair drawn from `scenes`.
-        let mut sets = default_pose_starts();
+        let mut sets = default_pose_starts("task.rsi.reference_probability");
         sets.extend([
             format!("task.scene.mode={}", scenes.as_str()),
             "task.scene.clip_phase=[0.0, 0.0]".into(),

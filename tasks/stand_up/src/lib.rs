@@ -65,7 +65,7 @@ impl Task for StandUp {
             }
             SceneSet::Full => "{kind = \"square\", offset = [-5.0, 5.0], min_distance = 1.0}".to_string(),
         };
-        let mut sets = default_pose_starts();
+        let mut sets = default_pose_starts("task.rsi.reference_probability");
         sets.push(format!("task.scene.target={target}"));
         sets
     }

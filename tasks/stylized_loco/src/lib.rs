@@ -75,9 +75,7 @@ impl Task for StylizedLoco {
 
     fn evaluation_overrides(&self, _scenes: SceneSet) -> Vec<String> {
         // Commands are drawn as in training; the episodes start from the default pose at rest.
-        let mut sets = default_pose_starts();
-        sets[0] = "task.reference_probability=0.0".into();
-        sets
+        default_pose_starts("task.reference_probability")
     }
 
     fn reference_start_overrides(&self) -> Option<Vec<String>> {

@@ -15,9 +15,10 @@ pub fn official_style_weight(profile: Profile, amp_coef: f32) -> Vec<String> {
 /// The paper's evaluation starts: every episode from the default pose, at rest (the release's
 /// random root velocity at a default reset, U(±0.5) m/s and rad/s, is training-time
 /// randomization, not part of the task). For tasks whose reference starts are a
-/// [`super::hybrid_rsi::HybridRsi`] under `task.rsi.reference_probability`.
-pub fn default_pose_starts() -> Vec<String> {
-    vec!["task.rsi.reference_probability=0.0".into(), "env.reset.default_root_velocity=0.0".into()]
+/// [`super::hybrid_rsi::HybridRsi`] whose probability is the config key `reference_probability`
+/// (e.g. `task.rsi.reference_probability`).
+pub fn default_pose_starts(reference_probability: &str) -> Vec<String> {
+    vec![format!("{reference_probability}=0.0"), "env.reset.default_root_velocity=0.0".into()]
 }
 
 #[cfg(test)]
