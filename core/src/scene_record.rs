@@ -42,6 +42,12 @@ pub fn log_world(rec: &mut Recorder, time: Time, env: usize, world: &World) -> p
                     Shape::Box { size: physhsi_math::Vec3::new(20.0, 20.0, 0.001) },
                     Color::rgba(0.3, 0.3, 0.3, 0.4),
                 ),
+                ShapeKind::Terrain { half_size, relief } => (
+                    Shape::Box {
+                        size: physhsi_math::Vec3::new(2.0 * half_size, 2.0 * half_size, relief.max(0.001)),
+                    },
+                    Color::rgba(0.45, 0.35, 0.25, 0.35),
+                ),
             };
             Entity::new(format!("env{env}/{}", s.name), WORLD_FRAME).with(Primitive::new(
                 shape,

@@ -216,3 +216,31 @@ fn styles_are_listed_and_picked_by_name() {
     let out = physhsi().args(["config", "sit_down", "--style", "dinosaur"]).output().unwrap();
     assert!(String::from_utf8_lossy(&out.stderr).contains("offers no styles"));
 }
+
+#[test]
+fn data_mirror_and_retime_write_clips_and_bad_speeds_are_named() {
+    let Some(assets) =
+        physhsi_assets::for_test("data_mirror_and_retime_write_clips_and_bad_speeds_are_named")
+    else {
+        return;
+    };
+    let clip = assets.dataset_dir().join("dataset_styleloco/Dinosaur_FW.pt");
+    let dir = tempfile::tempdir().unwrap();
+    let run = |args: &[&str]| physhsi().env("PHYSHSI_ASSETS", assets.root()).args(args).output().unwrap();
+    let (mirrored, quick) = (dir.path().join("m.clip.npz"), dir.path().join("q.clip.npz"));
+    let out = run(&["data", "mirror", clip.to_str().unwrap(), "--out", mirrored.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out =
+        run(&["data", "retime", clip.to_str().unwrap(), "--speed", "1.25", "--out", quick.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let load =
+        |p: &std::path::Path| physhsi_core::motion::library::load_clip_file(p, None, Some(60.0)).unwrap();
+    let (source, m, q) = (load(&clip), load(&mirrored), load(&quick));
+    assert_eq!(m.frames(), source.frames());
+    assert_eq!(q.frames(), ((source.frames() - 1) as f32 / 1.25).floor() as usize + 1);
+    assert!(m.provenance.adjustments.iter().any(|a| a.starts_with("mirrored")));
+    let out =
+        run(&["data", "retime", clip.to_str().unwrap(), "--speed", "9", "--out", quick.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("Dinosaur_FW.pt") && err.contains("speed 9"), "{err}");
+}

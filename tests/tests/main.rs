@@ -3,6 +3,7 @@
 //! gigabytes of disk. Run one module with `cargo test -p physhsi-tests --test integration <module>::`.
 
 mod amp_object_features;
+mod clip_mirror;
 mod config_optional_keys;
 mod deploy_input;
 mod deploy_safety;

@@ -13,6 +13,7 @@ use std::path::{Path, PathBuf};
 use physhsi_task_lie_down as _;
 use physhsi_task_sit_down as _;
 use physhsi_task_stand_up as _;
+use physhsi_task_stylized_loco as _;
 
 /// Every recipe file and the name of the task it is for.
 fn recipes(root: &Path) -> Vec<(String, PathBuf)> {

@@ -9,12 +9,15 @@ use crate::clip::Clip;
 use crate::export::export_npz;
 use crate::format::write_clip;
 use crate::import::{ImportOptions, clip_from_pt, is_motion_clip};
+use crate::interp::QuatInterp;
 use crate::library::load_clip_file;
 use crate::pt::read_pt;
 use crate::rsi::StablePose;
 use crate::skills::SkillConfig;
 use crate::tools::annotate::{annotate_object, split_stages};
 use crate::tools::inspect::{summarize, write_png};
+use crate::tools::mirror::mirror_clip;
+use crate::tools::retime::retime_clip;
 use crate::tools::smooth::{SmoothOptions, smooth_clip};
 
 /// Motion-data commands.
@@ -81,6 +84,25 @@ pub enum DataCommand {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Mirror a clip left–right (world y → −y, left ↔ right joints and bodies).
+    Mirror {
+        /// Clip (`.pt` or `.clip.npz`).
+        clip: PathBuf,
+        /// Output `.clip.npz`.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Play a clip faster or slower (speed 1.25 = 25 % quicker), at its own frame rate.
+    Retime {
+        /// Clip (`.pt` or `.clip.npz`).
+        clip: PathBuf,
+        /// Playback speed, in [0.25, 4].
+        #[arg(long)]
+        speed: f32,
+        /// Output `.clip.npz`.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Print a clip summary and write a PNG.
     Inspect {
         /// Clip (`.pt` or `.clip.npz`).
@@ -134,6 +156,16 @@ impl DataCommand {
                 let [(jb, rb), (ja, ra)] = smooth_clip(&mut c, &opts).map_err(anyhow::Error::msg)?;
                 say!("jitter (RMS jerk) joints {jb:.1} → {ja:.1} rad/s³, root {rb:.2} → {ra:.2} m/s³");
                 save(&out, &c)
+            }
+            DataCommand::Mirror { clip, out } => {
+                let c = load(&clip)?;
+                save(&out, &mirror_clip(&c).map_err(|e| anyhow::anyhow!("{}: {e}", clip.display()))?)
+            }
+            DataCommand::Retime { clip, speed, out } => {
+                let c = load(&clip)?;
+                let r = retime_clip(&c, speed, QuatInterp::Slerp)
+                    .map_err(|e| anyhow::anyhow!("{}: {e}", clip.display()))?;
+                save(&out, &r)
             }
             DataCommand::Inspect { clip, png, json } => {
                 let c = load(&clip)?;

@@ -168,6 +168,19 @@ impl Clip {
         self.key_frames.iter().find(|k| k.name == name).map(|k| k.frame)
     }
 
+    /// Recomputes the joint velocities from the joint positions as forward differences × fps,
+    /// the release's definition (the last frame repeats the one before it).
+    pub fn recompute_joint_velocities(&mut self) {
+        let (t, j, fps) = (self.frames(), self.num_joints(), self.fps);
+        for i in 0..t {
+            let a = i.min(t.saturating_sub(2));
+            let b = (a + 1).min(t - 1);
+            for k in 0..j {
+                self.joint_vel[i * j + k] = (self.joint_pos[b * j + k] - self.joint_pos[a * j + k]) * fps;
+            }
+        }
+    }
+
     /// Checks that every array has the length its shape implies, the frame rate is positive and
     /// finite, there is at least one frame, every value is finite and key frames are in range.
     pub fn validate(&self) -> Result<(), ClipError> {

@@ -1,6 +1,6 @@
 //! The Unitree G1 humanoid on rapier: model loading, the release's explicit PD actuation, scene
-//! objects, state read/write, blow-up detection, domain randomization and batched deterministic
-//! stepping.
+//! objects, rough ground, state read/write, blow-up detection, domain randomization and batched
+//! deterministic stepping.
 
 mod actuation;
 pub mod batch;
@@ -11,6 +11,7 @@ pub mod error;
 pub mod model;
 pub mod picture;
 pub mod randomization;
+pub mod terrain;
 pub mod world;
 
 pub use batch::{BatchStats, SimBatch, env_rng};
@@ -21,6 +22,7 @@ pub use model::{
     RobotCollider,
 };
 pub use randomization::{DomainRandomization, EpisodeParams, OffsetMode, Range};
+pub use terrain::{HeightMap, RoughTerrain};
 pub use world::{
     BlowUp, LIFT_TOLERANCE_M, MotorCommand, ObjectId, ObjectState, RobotState, RobotStateWrite,
     ShapeInstance, ShapeKind, StepHealth, World,

@@ -352,3 +352,41 @@ fn action_for_targets_inverts_the_pd_target_law() {
         assert!((default[j] + scale * a[j] - targets[j]).abs() < 1e-6, "joint {j}");
     }
 }
+
+#[test]
+fn rough_ground_carries_the_robot_and_a_sunk_start_is_lifted_out_of_it() {
+    let Some(m) = model() else { return };
+    let mut w = World::new(m.clone(), &SimConfig::default()).unwrap();
+    // A map raised 3 cm everywhere: a robot standing at the plane's height is 3 cm into it.
+    let map = HeightMap { cell_m: 0.2, per_side: 51, heights: vec![0.03; 51 * 51] };
+    w.set_terrain(Some((Arc::new(map), 0.8))).unwrap();
+    let s = sunk_standing(&m, 0.0);
+    w.write_robot_state(&s).unwrap();
+    let depth = w.resting_penetration();
+    assert!((depth - 0.03).abs() < 2e-3, "feet 3 cm in the map, measured {depth}");
+    let lift = w.lift_out_of_scene(0.1).unwrap();
+    assert!((0.028..0.033).contains(&lift), "lift {lift}");
+    // The plane moved below the map; the recording shows both.
+    let shapes = w.collision_shapes();
+    let plane = shapes.iter().find(|s| s.name == "ground").unwrap();
+    assert!((plane.pos.z - 0.025).abs() < 1e-6, "{plane:?}");
+    let terrain = shapes.iter().find(|s| s.name == "terrain").unwrap();
+    assert_eq!(terrain.kind, ShapeKind::Terrain { half_size: 5.0, relief: 0.0 });
+    // Held in the default pose for 0.2 s, the feet stand on the map, not on the plane.
+    let q = m.default_pose(DefaultPose::Standing);
+    for _ in 0..10 {
+        assert!(w.step(&[0.0; NUM_JOINTS]).is_ok());
+    }
+    let lowest = w.robot().root_pos.z + m.lowest_point_in_pelvis(&q);
+    assert!((0.02..0.04).contains(&lowest), "the lowest point is at {lowest} m");
+    // Taken away: the plane is back at z = 0 and nothing else is ground.
+    w.set_terrain(None).unwrap();
+    assert!(w.terrain().is_none());
+    let shapes = w.collision_shapes();
+    assert!(shapes.iter().all(|s| s.name != "terrain"));
+    assert_eq!(shapes.iter().find(|s| s.name == "ground").unwrap().pos.z, 0.0);
+    // A map with the wrong number of heights is refused by name.
+    let bad = HeightMap { cell_m: 0.2, per_side: 3, heights: vec![0.0; 8] };
+    let err = w.set_terrain(Some((Arc::new(bad), 0.8))).unwrap_err().to_string();
+    assert!(err.contains("HeightMap") && err.contains("8 heights"), "{err}");
+}

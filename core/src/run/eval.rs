@@ -12,9 +12,13 @@
 //! - `foot_sliding_m_per_s`: mean horizontal speed of a foot while it bears more than 50 N;
 //! - `joint_jerk_rad_per_s3`: RMS third time-derivative of the joint angles.
 //!
+//! The task's per-step info values are averaged over every step and, for the groupings the task
+//! declares, per bin ([`super::info_stats`]).
+//!
 //! The first envs of the first seed are recorded to MCAP (Foxglove scene and the per-step reward
 //! audit, [`crate::env::audit`]).
 
+use super::info_stats::{BinnedInfo, InfoStats};
 use super::trajectories::{Trajectory, to_object_frame, yaw_of};
 use super::{RunSettings, build_task};
 
@@ -108,6 +112,8 @@ pub struct EvalReport {
     /// The mean over every evaluated step of each per-step info value the task reports (e.g.
     /// a command-following task's velocity-tracking errors).
     pub info_means: BTreeMap<String, f32>,
+    /// The task's groupings of the steps ([`Task::info_bins`]) with their per-bin means.
+    pub info_binned: Vec<BinnedInfo>,
     /// Naturalness.
     pub naturalness: Naturalness,
     /// Physics blow-ups during evaluation.
@@ -190,9 +196,8 @@ pub fn evaluate(
     let mut expert_windows = None;
     let mut trajectories: Vec<Trajectory> = Vec::new();
     let (mut graded, mut terminations) = (0usize, 0usize);
-    let mut info_sums: Vec<f64> = Vec::new();
-    let mut info_steps = 0u64;
     let mut info_names: Vec<String> = Vec::new();
+    let mut info_stats: Option<InfoStats> = None;
     // Env 0's first episode of seed 0, one info row per step, for `info_traces.png`.
     let (mut trace, mut tracing_env0): (Vec<Vec<f32>>, bool) = (Vec::new(), true);
     let bar = std::io::IsTerminal::is_terminal(&std::io::stderr()).then(|| {
@@ -232,16 +237,16 @@ pub fn evaluate(
             anyhow::ensure!(guard < 10_000_000, "evaluation did not finish");
             let actions = policy.act(&obs.actor)?;
             let out = built.env.step(&actions)?;
-            if info_names.is_empty() {
-                info_names = built.env.spec().info_names.clone();
-                info_sums = vec![0.0; info_names.len()];
-            }
-            for i in 0..n {
-                for (sum, v) in info_sums.iter_mut().zip(out.info.row(i)) {
-                    *sum += *v as f64;
+            let stats = match &mut info_stats {
+                Some(stats) => stats,
+                None => {
+                    info_names = built.env.spec().info_names.clone();
+                    info_stats.insert(InfoStats::new(task_name, &info_names, &task.info_bins())?)
                 }
+            };
+            for i in 0..n {
+                stats.add(out.info.row(i));
             }
-            info_steps += n as u64;
             if seed == 0 && tracing_env0 {
                 trace.push(out.info.row(0).to_vec());
                 tracing_env0 = !built.env.last_episode_ends().iter().any(|e| e.env == 0);
@@ -365,13 +370,8 @@ pub fn evaluate(
         end_reasons: reasons,
         graded_episodes: graded,
         terminations_per_minute: terminations as f32 / (steps_total as f32 * policy.spec.dt / 60.0).max(1e-9),
-        info_means: info_names
-            .iter()
-            .cloned()
-            .zip(info_sums)
-            .filter(|(k, _)| k != crate::env::BLOW_UP)
-            .map(|(k, v)| (k, (v / info_steps.max(1) as f64) as f32))
-            .collect(),
+        info_means: info_stats.as_ref().map(InfoStats::means).unwrap_or_default(),
+        info_binned: info_stats.as_ref().map(InfoStats::binned).unwrap_or_default(),
         naturalness: Naturalness {
             disc_feature_nn_distance: nn,
             disc_feature_nn_distance_reference: nn_ref,
@@ -436,10 +436,40 @@ fn markdown(r: &EvalReport) -> String {
     for (k, v) in &r.info_means {
         s += &format!("- mean {k}: {v:.3}\n");
     }
+    for g in &r.info_binned {
+        s += &binned_table(g);
+    }
     s += "\n";
     s += "| end reason | episodes |\n|---|---|\n";
     for (k, v) in &r.end_reasons {
         s += &format!("| {k} | {v} |\n");
+    }
+    s
+}
+
+/// A grouping as a markdown table: one row per bin, one column per averaged value.
+fn binned_table(g: &BinnedInfo) -> String {
+    let values: Vec<&String> = g
+        .bins
+        .iter()
+        .flat_map(|b| b.means.keys())
+        .collect::<std::collections::BTreeSet<_>>()
+        .into_iter()
+        .collect();
+    let mut s = format!("\n| {} bin | steps |", g.by);
+    for v in &values {
+        s += &format!(" mean {v} |");
+    }
+    s += &format!("\n|---|---|{}\n", "---|".repeat(values.len()));
+    for b in &g.bins {
+        s += &format!("| [{}, {}] | {} |", b.range[0], b.range[1], b.steps);
+        for v in &values {
+            s += &b.means.get(*v).map_or(" – |".to_string(), |m| format!(" {m:.3} |"));
+        }
+        s += "\n";
+    }
+    if g.outside_steps > 0 {
+        s += &format!("\n{} steps lay outside every {} bin.\n", g.outside_steps, g.by);
     }
     s
 }

@@ -6,6 +6,7 @@ pub mod curves;
 pub mod deploy;
 pub mod eval;
 pub mod export;
+pub mod info_stats;
 pub mod info_traces;
 pub mod milestones;
 mod settings;

@@ -73,6 +73,25 @@ pub trait Task: Send + Sync {
     fn styles(&self) -> Vec<TaskStyle> {
         Vec::new()
     }
+
+    /// Groupings of the evaluation's steps by one of the task's info values, each reported
+    /// with the per-bin means of other info values (e.g. the velocity-tracking errors per
+    /// commanded-speed bin). Default: none.
+    fn info_bins(&self) -> Vec<InfoBins> {
+        Vec::new()
+    }
+}
+
+/// Evaluation steps grouped by the value of one info value ([`Task::info_bins`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct InfoBins {
+    /// The info value the steps are grouped by.
+    pub by: String,
+    /// Increasing bin edges: bin k holds `edges[k] ≤ v < edges[k + 1]`, the last bin also its
+    /// upper edge; steps outside every bin are counted apart.
+    pub edges: Vec<f32>,
+    /// The info values averaged in each bin.
+    pub values: Vec<String>,
 }
 
 /// A named reference-motion style of a task ([`Task::styles`]).

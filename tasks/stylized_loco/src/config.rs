@@ -3,6 +3,7 @@
 
 use crate::command::CommandConfig;
 use crate::rewards::TrackingRewardConfig;
+use crate::terrain::TerrainConfig;
 use physhsi_core::Profile;
 use physhsi_core::task::kit::termination::UprightLimits;
 use serde::{Deserialize, Serialize};
@@ -27,6 +28,8 @@ pub struct StylizedLocoConfig {
     /// When an episode ends early: the release's tilt band and a pelvis below 0.35 m (spec
     /// §1.4, styleloco).
     pub termination: UprightLimits,
+    /// The ground: the release's rough terrain in both profiles (the paper names none).
+    pub terrain: TerrainConfig,
 }
 
 impl StylizedLocoConfig {
@@ -43,6 +46,7 @@ impl StylizedLocoConfig {
                 Profile::Official => TrackingRewardConfig::official(),
             },
             termination: UprightLimits::release(0.35),
+            terrain: TerrainConfig::default(),
         }
     }
 
@@ -55,6 +59,7 @@ impl StylizedLocoConfig {
             self.reference_probability
         );
         self.command.validate()?;
+        self.terrain.validate()?;
         self.rewards.validate()
     }
 }

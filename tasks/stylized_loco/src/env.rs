@@ -1,4 +1,5 @@
-//! The per-environment part of stylized_loco: flat ground, hybrid starts (default pose, or a
+//! The per-environment part of stylized_loco: its ground (a fresh rough map or the plane,
+//! [`crate::terrain`]), hybrid starts (default pose, or a
 //! state of the style's clips), the velocity command drawn at every start and every 8 s, and the
 //! release's termination.
 
@@ -85,7 +86,9 @@ impl TaskEnv for StyleLocoEnv {
                 default_state(world, pos, rot, &self.reset_cfg, rng)
             }
         };
+        self.cfg.terrain.lay(world, rng)?;
         world.write_robot_state(&robot)?;
+        self.cfg.terrain.lift_start(world);
         self.command_rng = ChaCha8Rng::seed_from_u64(rng.random());
         self.command = self.sampler.start(&mut self.command_rng);
         Ok(())

@@ -7,10 +7,9 @@
 //! - commands: [`command`] (the release's ranges per style, zeroing, 8 s resampling);
 //! - rewards: [`rewards`] (r^{G_styleLoco}: planar velocity and yaw-rate tracking);
 //! - observation: [`observation`] (the command in every history slot, no scene object);
-//! - resets and termination: [`env`] (50 / 50 default and style-clip starts).
-//!
-//! Not built yet (issue 15): the release's rough trimesh terrain (spec §6.3; the ground is the
-//! plane its `play.py` also uses), the command-following evaluation report.
+//! - ground: [`terrain`] (the release's rough terrain, a fresh map per episode, or the plane);
+//! - resets and termination: [`env`] (50 / 50 default and style-clip starts);
+//! - evaluation: the tracking errors per commanded-speed and yaw-rate bin ([`Task::info_bins`]).
 
 pub mod command;
 pub mod config;
@@ -18,6 +17,7 @@ pub mod env;
 pub mod observation;
 pub mod rewards;
 pub mod style;
+pub mod terrain;
 
 use command::CommandSampler;
 use config::StylizedLocoConfig;
@@ -28,7 +28,7 @@ use physhsi_core::motion::features::AmpLayout;
 use physhsi_core::motion::library::{LibraryOptions, MotionLib};
 use physhsi_core::task::kit::hybrid_rsi::HybridRsi;
 use physhsi_core::task::kit::overrides::{default_pose_starts, official_style_weight};
-use physhsi_core::task::{BuildContext, SceneSet, Task, TaskBuild, TaskStyle, WeightedReward};
+use physhsi_core::task::{BuildContext, InfoBins, SceneSet, Task, TaskBuild, TaskStyle, WeightedReward};
 use rewards::{AngVelTracking, LinVelTracking};
 use std::sync::Arc;
 use style::{LocatedStyle, STYLE_SKILL};
@@ -94,6 +94,25 @@ impl Task for StylizedLoco {
                 })
             })
             .collect()
+    }
+
+    /// The tracking errors per commanded-speed bin and per commanded-yaw-rate bin (the zeroed
+    /// commands, |v| ≤ 0.2 m/s and |ω| ≤ 0.2 rad/s, fill the first speed bin and the middle
+    /// yaw-rate bin).
+    fn info_bins(&self) -> Vec<InfoBins> {
+        let errors = vec!["lin_vel_error".to_string(), "ang_vel_error".to_string()];
+        vec![
+            InfoBins {
+                by: "command_speed".into(),
+                edges: vec![0.0, 0.2, 0.4, 0.6, 0.8, 1.2],
+                values: errors.clone(),
+            },
+            InfoBins {
+                by: "command_yaw_rate".into(),
+                edges: vec![-1.0, -0.5, -0.2, 0.2, 0.5, 1.0],
+                values: errors,
+            },
+        ]
     }
 
     fn build(&self, ctx: &BuildContext<'_>) -> anyhow::Result<TaskBuild> {

@@ -130,13 +130,7 @@ pub fn smooth_clip(clip: &mut Clip, opts: &SmoothOptions) -> Result<[(f32, f32);
     if opts.bodies {
         filter_channels(&mut clip.body_pos, 3 * clip.body_names.len(), fc, fps);
     }
-    let t = clip.frames();
-    for i in 0..t {
-        let (a, b) = (i.min(t.saturating_sub(2)), (i.min(t.saturating_sub(2)) + 1).min(t - 1));
-        for k in 0..j {
-            clip.joint_vel[i * j + k] = (clip.joint_pos[b * j + k] - clip.joint_pos[a * j + k]) * fps;
-        }
-    }
+    clip.recompute_joint_velocities();
     clip.provenance.adjustments.push(format!(
         "smoothed: Butterworth-2 filtfilt at {fc} Hz (root {}, bodies {}); joint_vel = forward difference",
         opts.root, opts.bodies

@@ -56,6 +56,41 @@ pub(crate) fn add_ground(world: &mut PhysicsWorld, cfg: &SimConfig) -> ColliderH
     world.colliders.insert_with_parent(collider, body, &mut world.bodies)
 }
 
+/// Inserts rough ground: a parry height field (heights along its local y, samples on its local
+/// x–z grid) turned a quarter about x so its heights point up (local z becomes world −y, so
+/// grid row i holds the map's samples at y index n − 1 − i).
+pub(crate) fn add_terrain(
+    world: &mut PhysicsWorld,
+    map: &crate::terrain::HeightMap,
+    friction: f32,
+) -> ColliderHandle {
+    let n = map.per_side;
+    // parry's `Array2` is column-major: entry (row i, column j) at `j·n + i`.
+    let mut data = vec![0.0; n * n];
+    for j in 0..n {
+        for i in 0..n {
+            data[j * n + i] = map.sample(j, n - 1 - i);
+        }
+    }
+    let size = map.size_m();
+    let shape = SharedShape::heightfield(
+        rapier3d::parry::utils::Array2::new(n, n, data),
+        Vector::new(size, 1.0, size),
+    );
+    let up = crate::convert::quat_rp(&physhsi_math::Quat::from_axis_angle(
+        &nalgebra::Vector3::x_axis(),
+        std::f32::consts::FRAC_PI_2,
+    ));
+    let collider = ColliderBuilder::new(shape)
+        .position(Pose::from_parts(Vector::ZERO, up))
+        .friction(friction)
+        .restitution(0.0)
+        .collision_groups(CollisionGroup::Scene.interaction(true))
+        .build();
+    // A collider without a body: static, and removed whole when the next map replaces it.
+    world.colliders.insert(collider)
+}
+
 /// Inserts the G1 with its pelvis at `root` and joints at `q`.
 pub(crate) fn add_robot(
     world: &mut PhysicsWorld,

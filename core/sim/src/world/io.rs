@@ -16,8 +16,15 @@ pub enum ShapeKind {
         /// Half extents along the shape's local axes.
         half_extents: Vec3,
     },
-    /// The infinite ground plane z = 0 (normal +z).
+    /// The infinite ground plane (normal +z) at the instance's height.
     Plane,
+    /// Rough ground: a square height map, drawn as the slab its relief spans.
+    Terrain {
+        /// Half the map's edge length (m).
+        half_size: f32,
+        /// Height of the relief, highest minus lowest sample (m).
+        relief: f32,
+    },
 }
 
 /// One collision shape in the world frame.
@@ -173,10 +180,20 @@ impl World {
         out.push(ShapeInstance {
             name: "ground".to_string(),
             kind: ShapeKind::Plane,
-            pos: Vec3::zeros(),
+            pos: Vec3::new(0.0, 0.0, self.plane_height()),
             rot: Quat::identity(),
             enabled: true,
         });
+        if let Some(map) = self.terrain() {
+            let (lo, hi) = map.range();
+            out.push(ShapeInstance {
+                name: "terrain".to_string(),
+                kind: ShapeKind::Terrain { half_size: map.size_m() / 2.0, relief: hi - lo },
+                pos: Vec3::new(0.0, 0.0, (lo + hi) / 2.0),
+                rot: Quat::identity(),
+                enabled: true,
+            });
+        }
         for (_, o) in self.objects_iter() {
             let c = &self.physics.colliders[o.collider];
             out.push(ShapeInstance {

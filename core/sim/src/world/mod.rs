@@ -1,11 +1,12 @@
-//! One simulated environment: the G1 multibody, the ground and scene boxes in a rapier world,
-//! stepped with the release's explicit PD law.
+//! One simulated environment: the G1 multibody, the ground (a plane, or rough ground over it)
+//! and scene boxes in a rapier world, stepped with the release's explicit PD law.
 //!
 //! A [`World`] is `Send` and owns everything it needs, so a batch can step many of them in
 //! parallel. It never panics on bad states: non-finite or absurd states are detected before each
 //! substep and reported as a [`BlowUp`]; a panic inside rapier is caught and the world rebuilt.
 
 mod build;
+mod ground;
 mod health;
 mod io;
 mod objects;
@@ -65,6 +66,7 @@ pub struct World {
     physics: PhysicsWorld,
     robot: RobotHandles,
     ground: ColliderHandle,
+    terrain: Option<ground::LaidTerrain>,
     objects: Vec<SceneObject>,
     gains: PdGains,
     params: EpisodeParams,
@@ -90,6 +92,7 @@ impl World {
             physics,
             robot,
             ground,
+            terrain: None,
             objects: Vec::new(),
             gains,
             params: EpisodeParams::default(),
@@ -385,6 +388,11 @@ impl World {
         self.physics = physics;
         self.robot = robot;
         self.ground = ground;
+        // The old handle belonged to the old rapier state.
+        if let Some(t) = self.terrain.as_mut() {
+            t.collider = ColliderHandle::invalid();
+        }
+        self.relay_terrain();
         let specs: Vec<_> = self.objects.drain(..).map(|o| o.spec).collect();
         for spec in specs {
             self.insert_object(spec);

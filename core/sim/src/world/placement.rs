@@ -40,6 +40,12 @@ impl World {
         let mut lift = 0.0f32;
         for (h, _) in &self.robot.colliders {
             let (pose, shape) = (world_pose(*h), self.physics.colliders[*h].shape());
+            // Rough ground (a height field, which parry's pairwise contact query does not
+            // take): lift the collider's box above the highest sample under it.
+            let aabb = shape.compute_aabb(&pose);
+            if let Some(top) = self.terrain_top_over([aabb.mins.x, aabb.maxs.x], [aabb.mins.y, aabb.maxs.y]) {
+                lift = lift.max(top - aabb.mins.z);
+            }
             for s in &scene {
                 // Scene shape first: parry 0.31 returns wrong contacts for (convex, half-space).
                 let contact = rapier3d::parry::query::contact(
