@@ -10,29 +10,20 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
-/// Which ground.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum GroundKind {
+/// `[task.terrain]`: `kind = "rough"` with the rough-ground settings beside it, or
+/// `kind = "plane"`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum TerrainConfig {
     /// The flat plane z = 0.
     Plane,
-    /// A rough height map, drawn afresh at every reset.
-    Rough,
-}
-
-/// `[task.terrain]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TerrainConfig {
-    /// `rough` (release training) or `plane`.
-    pub kind: GroundKind,
-    /// How the rough ground is drawn (used when `kind = "rough"`).
-    pub rough: RoughTerrain,
+    /// A rough height map, drawn afresh at every reset (release training).
+    Rough(RoughTerrain),
 }
 
 impl Default for TerrainConfig {
     fn default() -> Self {
-        Self { kind: GroundKind::Rough, rough: RoughTerrain::default() }
+        TerrainConfig::Rough(RoughTerrain::default())
     }
 }
 
@@ -43,17 +34,20 @@ const MAX_START_LIFT_M: f32 = 0.1;
 impl TerrainConfig {
     /// Checks the rough-ground settings; errors name the key.
     pub fn validate(&self) -> anyhow::Result<()> {
-        Ok(self.rough.validate("task.terrain.rough")?)
+        match self {
+            TerrainConfig::Plane => Ok(()),
+            TerrainConfig::Rough(rough) => Ok(rough.validate("task.terrain")?),
+        }
     }
 
     /// Lays this episode's ground under `world`: a fresh rough map from its own stream seeded
     /// by `rng`, or the plane.
     pub fn lay(&self, world: &mut World, rng: &mut ChaCha8Rng) -> anyhow::Result<()> {
-        let map = match self.kind {
-            GroundKind::Plane => None,
-            GroundKind::Rough => {
+        let map = match self {
+            TerrainConfig::Plane => None,
+            TerrainConfig::Rough(rough) => {
                 let mut own = ChaCha8Rng::seed_from_u64(rng.random());
-                Some((Arc::new(self.rough.draw(&mut own)), self.rough.friction))
+                Some((Arc::new(rough.draw(&mut own)), rough.friction))
             }
         };
         Ok(world.set_terrain(map)?)
@@ -63,7 +57,7 @@ impl TerrainConfig {
     /// into (a start pose is made for the plane). A start that would need more than
     /// [`MAX_START_LIFT_M`] is left where it is, with a warning: the solver pushes it out.
     pub fn lift_start(&self, world: &mut World) {
-        if self.kind == GroundKind::Rough
+        if matches!(self, TerrainConfig::Rough(_))
             && let Err(e) = world.lift_out_of_scene(MAX_START_LIFT_M)
         {
             tracing::warn!("start on rough ground not lifted: {e}");

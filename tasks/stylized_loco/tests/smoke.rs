@@ -21,7 +21,7 @@ use physhsi_task_stylized_loco::config::StylizedLocoConfig;
 use physhsi_task_stylized_loco::env::StyleLocoEnv;
 use physhsi_task_stylized_loco::rewards::command;
 use physhsi_task_stylized_loco::style::Style;
-use physhsi_task_stylized_loco::terrain::GroundKind;
+use physhsi_task_stylized_loco::terrain::TerrainConfig;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -147,8 +147,8 @@ fn a_style_made_of_a_folder_trains_and_evaluates() {
 }
 
 /// Every reset lays a fresh rough map (the release puts each start on a random tile), the same
-/// one for the same seed; `kind = "plane"` leaves the plane alone; a start is lifted out of
-/// the map.
+/// one for the same seed; `kind = "plane"` (set as a user would) leaves the plane alone; a
+/// start is lifted out of the map.
 #[test]
 fn each_episode_walks_on_a_fresh_rough_map() {
     let Some(assets) = physhsi_assets::for_test("each_episode_walks_on_a_fresh_rough_map") else { return };
@@ -168,8 +168,11 @@ fn each_episode_walks_on_a_fresh_rough_map() {
     assert_ne!(draw(2, &mut env, &mut world).unwrap(), first, "a new map per episode");
     assert_eq!(draw(1, &mut env, &mut world).unwrap(), first, "the seed fixes the map");
     assert!(world.resting_penetration() <= LIFT_TOLERANCE_M, "the start is out of the map");
+    // Set the way a user sets it: the plane's table replaces the rough one whole.
+    let mut settings = smoke_settings(&StylizedLoco, &["task.terrain.kind=plane"]);
+    build_task(&StylizedLoco, &mut settings, &assets).expect("the plane, picked with --set");
     let mut flat = StylizedLocoConfig::for_profile(Profile::Paper);
-    flat.terrain.kind = GroundKind::Plane;
+    flat.terrain = TerrainConfig::Plane;
     let mut env = StyleLocoEnv::new(flat, ResetConfig::default(), sampler, None);
     assert_eq!(draw(1, &mut env, &mut world), None, "the plane alone");
 }
