@@ -52,29 +52,17 @@ fn joint_sign(name: &str) -> Result<i8, String> {
 pub fn joint_mirror(names: &[String]) -> Result<Vec<JointMirror>, String> {
     names
         .iter()
-        .map(|n| {
-            let p = partner_name(n);
-            let partner = names
-                .iter()
-                .position(|m| *m == p)
-                .ok_or_else(|| format!("joint {n:?} has no partner {p:?} in the clip"))?;
-            Ok(JointMirror { partner, sign: joint_sign(n)? })
-        })
+        .map(|n| Ok(JointMirror { partner: partner_index(names, n, "joint")?, sign: joint_sign(n)? }))
         .collect()
 }
 
-/// Index of each body's partner among `names`.
-fn body_mirror(names: &[String]) -> Result<Vec<usize>, String> {
+/// Index of `name`'s partner among `names`; `what` names the kind in the error.
+fn partner_index(names: &[String], name: &str, what: &str) -> Result<usize, String> {
+    let p = partner_name(name);
     names
         .iter()
-        .map(|n| {
-            let p = partner_name(n);
-            names
-                .iter()
-                .position(|m| *m == p)
-                .ok_or_else(|| format!("body {n:?} has no partner {p:?} in the clip"))
-        })
-        .collect()
+        .position(|m| *m == p)
+        .ok_or_else(|| format!("{what} {name:?} has no partner {p:?} in the clip"))
 }
 
 fn reflect_positions(values: &mut [f32]) {
@@ -107,7 +95,11 @@ fn permute_columns(values: &[f32], partner: &[usize], group: usize, sign: impl F
 pub fn mirror_clip(clip: &Clip) -> Result<Clip, String> {
     clip.validate().map_err(|e| e.to_string())?;
     let joints = joint_mirror(&clip.joint_names)?;
-    let bodies = body_mirror(&clip.body_names)?;
+    let bodies = clip
+        .body_names
+        .iter()
+        .map(|b| partner_index(&clip.body_names, b, "body"))
+        .collect::<Result<Vec<_>, _>>()?;
     let partners: Vec<usize> = joints.iter().map(|m| m.partner).collect();
     let sign = |c: usize| f32::from(joints[c].sign);
     let mut out = clip.clone();

@@ -96,7 +96,8 @@ impl World {
         terrain_top(&self.terrain.as_ref()?.map, x, y)
     }
 
-    /// Lays the rough ground again after the rapier state was rebuilt.
+    /// Lays the rough ground again after the rapier state was rebuilt (its old collider went
+    /// with the old state, so nothing is removed).
     pub(crate) fn relay_terrain(&mut self) {
         if let Some(t) = self.terrain.take() {
             // The map was checked when first laid, so laying it again cannot fail.

@@ -388,10 +388,6 @@ impl World {
         self.physics = physics;
         self.robot = robot;
         self.ground = ground;
-        // The old handle belonged to the old rapier state.
-        if let Some(t) = self.terrain.as_mut() {
-            t.collider = ColliderHandle::invalid();
-        }
         self.relay_terrain();
         let specs: Vec<_> = self.objects.drain(..).map(|o| o.spec).collect();
         for spec in specs {
