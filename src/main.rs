@@ -3,6 +3,7 @@
 //! Rust links a dependency only when code names it, and a task registers itself (through
 //! `inventory`) only when it is linked, so each built-in task crate is named here.
 
+use physhsi_task_carry_box as _;
 use physhsi_task_lie_down as _;
 use physhsi_task_sit_down as _;
 use physhsi_task_stand_up as _;

@@ -10,6 +10,7 @@ use physhsi_core::task::registered_tasks;
 use std::path::{Path, PathBuf};
 
 // Links the task crates so that they register themselves.
+use physhsi_task_carry_box as _;
 use physhsi_task_lie_down as _;
 use physhsi_task_sit_down as _;
 use physhsi_task_stand_up as _;

@@ -136,6 +136,34 @@ fn hidden_objects_do_not_collide() {
     assert!(w.add_static_box("bad", Vec3::new(0.1, -0.1, 0.1), Vec3::zeros(), Quat::identity()).is_err());
 }
 
+/// A dynamic box's mass follows its density and its size; a static object has no density.
+#[test]
+fn a_box_mass_follows_its_density_and_size() {
+    let Some(m) = model() else { return };
+    let mut w = World::new(m, &SimConfig::default()).unwrap();
+    let b = w
+        .add_dynamic_box(
+            "box",
+            Vec3::new(0.15, 0.15, 0.125),
+            40.0,
+            Vec3::new(3.0, 0.0, 0.2),
+            Quat::identity(),
+        )
+        .unwrap();
+    assert!((w.object_mass(b).unwrap() - 0.9).abs() < 1e-4, "0.3 × 0.3 × 0.25 m at 40 kg/m³");
+    w.set_object_density(b, 80.0).unwrap();
+    assert!((w.object_mass(b).unwrap() - 1.8).abs() < 1e-4);
+    w.set_object_half_extents(b, Vec3::new(0.1, 0.1, 0.1)).unwrap();
+    w.set_object_density(b, 80.0).unwrap();
+    assert!((w.object_mass(b).unwrap() - 0.64).abs() < 1e-4, "0.2 m cube at 80 kg/m³");
+    let plat =
+        w.add_static_box("platform", Vec3::new(0.2, 0.2, 0.01), Vec3::zeros(), Quat::identity()).unwrap();
+    let e = w.set_object_density(plat, 50.0).unwrap_err().to_string();
+    assert!(e.contains("platform") && e.contains("static"), "{e}");
+    let e = w.set_object_density(b, f32::NAN).unwrap_err().to_string();
+    assert!(e.contains("NaN"), "{e}");
+}
+
 #[test]
 fn default_poses_have_no_self_contact() {
     let Some(m) = model() else { return };

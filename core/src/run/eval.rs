@@ -13,7 +13,9 @@
 //! - `joint_jerk_rad_per_s3`: RMS third time-derivative of the joint angles.
 //!
 //! The task's per-step info values are averaged over every step and, for the groupings the task
-//! declares, per bin ([`super::info_stats`]).
+//! declares, per bin ([`super::info_stats`]). The stages the task flags in its info
+//! ([`Task::stage_successes`], e.g. carry_box's pick-up) are reported as rates like the success
+//! rate: per seed over the graded episodes, with their mean, spread and interval.
 //!
 //! The first envs of the first seed are recorded to MCAP (Foxglove scene and the per-step reward
 //! audit, [`crate::env::audit`]).
@@ -25,14 +27,21 @@ use super::{RunSettings, build_task};
 /// Episodes of the first seed drawn in `trajectories.png`.
 const MAX_TRAJECTORIES: usize = 100;
 
-/// The task object of an episode whose path is drawn: where it is, its heading, and the half
-/// length and width of its footprint.
-#[derive(Debug, Clone, Copy)]
+/// The task object of an episode whose path is drawn (the first shown scene object): where it
+/// was at the episode's first step, its heading, the half length and width of its footprint,
+/// where it went (a carried box moves), and where the other scene objects were at the start.
+#[derive(Debug, Clone)]
 struct EpisodeObject {
     pos: physhsi_math::Vec3,
     yaw: f32,
     footprint: (f32, f32),
+    path: Vec<physhsi_math::Vec3>,
+    others: Vec<physhsi_math::Vec3>,
 }
+
+/// Scene objects whose centre lies below this height are parked out of the scene (a hidden
+/// platform), not drawn.
+const PARKED_BELOW_M: f32 = -1.0;
 use crate::task::Task;
 use physhsi_assets::Assets;
 use physhsi_learn::env::VecEnv;
@@ -76,6 +85,19 @@ pub struct Naturalness {
     pub joint_jerk_rad_per_s3: f32,
 }
 
+/// The rate of one stage the task flags ([`Task::stage_successes`]), over the graded episodes.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StageRate {
+    /// Mean over seeds.
+    pub mean: f32,
+    /// Standard deviation of the per-seed rates.
+    pub std: f32,
+    /// 95 % interval of the mean.
+    pub ci95: [f32; 2],
+    /// Per-seed rates.
+    pub per_seed: Vec<f32>,
+}
+
 /// The evaluation report (`eval.json`, `eval.md`).
 #[derive(Debug, Clone, Serialize)]
 pub struct EvalReport {
@@ -99,6 +121,9 @@ pub struct EvalReport {
     pub success_rate_ci95: [f32; 2],
     /// Per-seed success rates.
     pub success_rate_per_seed: Vec<f32>,
+    /// The rate of each stage the task flags ([`Task::stage_successes`]), e.g. carry_box's
+    /// `picked_up`.
+    pub stage_success_rates: BTreeMap<String, StageRate>,
     /// Mean episode length (s).
     pub mean_episode_length_s: f32,
     /// How episodes ended.
@@ -198,6 +223,8 @@ pub fn evaluate(
     let (mut graded, mut terminations) = (0usize, 0usize);
     let mut info_names: Vec<String> = Vec::new();
     let mut info_stats: Option<InfoStats> = None;
+    let stage_names = task.stage_successes();
+    let mut stage_per_seed: Vec<Vec<f32>> = vec![Vec::new(); stage_names.len()];
     // Env 0's first episode of seed 0, one info row per step, for `info_traces.png`.
     let (mut trace, mut tracing_env0): (Vec<Vec<f32>>, bool) = (Vec::new(), true);
     let bar = std::io::IsTerminal::is_terminal(&std::io::stderr()).then(|| {
@@ -231,6 +258,15 @@ pub fn evaluate(
         let mut paths: Vec<Vec<physhsi_math::Vec3>> = vec![Vec::new(); n];
         let mut objects: Vec<Option<EpisodeObject>> = vec![None; n];
         let (mut done_eps, mut successes) = (0usize, 0usize);
+        let (mut seed_graded, mut stages_reached) = (0usize, vec![0usize; stage_names.len()]);
+        let stage_columns: Vec<usize> = stage_names
+            .iter()
+            .map(|name| {
+                built.env.spec().info_names.iter().position(|n| n == name).ok_or_else(|| {
+                    anyhow::anyhow!("{task_name}: stage `{name}` is not one of its info values")
+                })
+            })
+            .collect::<anyhow::Result<_>>()?;
         let mut guard = 0u64;
         while done_eps < plan.episodes {
             guard += 1;
@@ -263,11 +299,21 @@ pub fn evaluate(
                 // Snapshots of envs that just ended already show their next episode.
                 if seed == 0 && trajectories.len() < MAX_TRAJECTORIES && !ended.contains(&i) {
                     paths[i].push(s.base.pos);
-                    objects[i] = s.objects.iter().find(|o| o.enabled).map(|o| EpisodeObject {
-                        pos: o.pose.pos,
-                        yaw: yaw_of(&o.pose.rot),
-                        footprint: (o.half_extents.x, o.half_extents.y),
-                    });
+                    if let Some(o) = s.objects.iter().find(|o| o.enabled) {
+                        let episode = objects[i].get_or_insert_with(|| EpisodeObject {
+                            pos: o.pose.pos,
+                            yaw: yaw_of(&o.pose.rot),
+                            footprint: (o.half_extents.x, o.half_extents.y),
+                            path: Vec::new(),
+                            others: s
+                                .objects
+                                .iter()
+                                .filter(|x| x.name != o.name && x.pose.pos.z > PARKED_BELOW_M)
+                                .map(|x| x.pose.pos)
+                                .collect(),
+                        });
+                        episode.path.push(o.pose.pos);
+                    }
                 }
                 let feet = [
                     (s.links.left_foot.pos, s.contacts.left_foot),
@@ -311,6 +357,8 @@ pub fn evaluate(
                         points: to_object_frame(&path, &object.pos, object.yaw),
                         success,
                         footprint: object.footprint,
+                        object_points: to_object_frame(&object.path, &object.pos, object.yaw),
+                        marks: to_object_frame(&object.others, &object.pos, object.yaw),
                     });
                 }
                 prev_feet[end.env] = None;
@@ -323,6 +371,12 @@ pub fn evaluate(
                 reference_start_episodes += usize::from(end.reference_start);
                 *reasons.entry(end.reason.to_string()).or_default() += 1;
                 graded += usize::from(end.success.is_some());
+                if end.success.is_some() {
+                    seed_graded += 1;
+                    for (reached, &col) in stages_reached.iter_mut().zip(&stage_columns) {
+                        *reached += usize::from(end.info.get(col).is_some_and(|v| *v >= 0.5));
+                    }
+                }
                 terminations += usize::from(end.terminated());
                 if success {
                     successes += 1;
@@ -336,6 +390,9 @@ pub fn evaluate(
         episodes_total += done_eps;
         blowups += built.env.blowups();
         per_seed.push(successes as f32 / done_eps as f32);
+        for (rates, reached) in stage_per_seed.iter_mut().zip(&stages_reached) {
+            rates.push(*reached as f32 / seed_graded.max(1) as f32);
+        }
         if expert_windows.is_none()
             && let Some(mut expert) = built.expert.take()
         {
@@ -366,6 +423,14 @@ pub fn evaluate(
         success_rate_std: std,
         success_rate_ci95: ci,
         success_rate_per_seed: per_seed,
+        stage_success_rates: stage_names
+            .iter()
+            .zip(stage_per_seed)
+            .map(|(name, rates)| {
+                let (mean, std, ci95) = mean_std_ci(&rates);
+                (name.clone(), StageRate { mean, std, ci95, per_seed: rates })
+            })
+            .collect(),
         mean_episode_length_s: steps_total as f32 * policy.spec.dt / episodes_total.max(1) as f32,
         end_reasons: reasons,
         graded_episodes: graded,
@@ -429,6 +494,15 @@ fn markdown(r: &EvalReport) -> String {
     } else {
         "- success rate: the task has no success test\n".to_string()
     };
+    for (name, rate) in &r.stage_success_rates {
+        s += &format!(
+            "- stage `{name}` reached: {:.1} % ± {:.1} % (95 % interval {:.1}–{:.1} %)\n",
+            100.0 * rate.mean,
+            100.0 * rate.std,
+            100.0 * rate.ci95[0],
+            100.0 * rate.ci95[1],
+        );
+    }
     s += &format!(
         "- mean episode length: {:.2} s\n- terminations (falls) per minute: {:.2}\n- blow-ups: {}\n",
         r.mean_episode_length_s, r.terminations_per_minute, r.blowups

@@ -87,6 +87,16 @@ impl Trainer {
         })
     }
 
+    /// Writes the run's checkpoint to `path` (atomically), as the learner does every
+    /// `learn.save_every` iterations.
+    pub fn save_checkpoint(&self, path: &Path) -> anyhow::Result<()> {
+        match self {
+            Trainer::Ppo(r) => r.save_checkpoint(path)?,
+            Trainer::OffPolicy(r) => r.save_checkpoint(path)?,
+        }
+        Ok(())
+    }
+
     /// Iterations completed.
     pub fn iteration(&self) -> usize {
         match self {

@@ -1,6 +1,7 @@
-//! Root trajectories of evaluation episodes, drawn in the frame of the task's object (at the
-//! origin, its +x along the plot's x; each episode's object footprint outlined), like the
-//! paper's spatial-generalization figure.
+//! Root trajectories of evaluation episodes, drawn in the frame of the task's object where the
+//! episode found it (at the origin, its +x along the plot's x; each episode's object footprint
+//! outlined), like the paper's spatial-generalization figure; a moving object's own path in
+//! blue, the other scene objects (platforms, goals) as crosses.
 
 use physhsi_math::{Vec3, heading};
 use plotters::prelude::*;
@@ -15,6 +16,11 @@ pub struct Trajectory {
     pub success: bool,
     /// Half length and half width of the episode's object footprint (m), centred on the origin.
     pub footprint: (f32, f32),
+    /// The object's own path in the same frame (a carried box moves; a chair stays at the
+    /// origin).
+    pub object_points: Vec<(f32, f32)>,
+    /// The other scene objects' centres at the episode's start, in the same frame.
+    pub marks: Vec<(f32, f32)>,
 }
 
 /// Expresses world pelvis positions in the horizontal frame of an object at `object_pos` with
@@ -38,7 +44,7 @@ pub fn yaw_of(rot: &physhsi_math::Quat) -> f32 {
 pub fn plot(path: &Path, title: &str, trajectories: &[Trajectory]) -> anyhow::Result<()> {
     let extent = trajectories
         .iter()
-        .flat_map(|t| t.points.iter())
+        .flat_map(|t| t.points.iter().chain(&t.object_points).chain(&t.marks))
         .fold(1.0f32, |m, (x, y)| m.max(x.abs()).max(y.abs()))
         .min(10.0)
         * 1.05;
@@ -61,6 +67,10 @@ pub fn plot(path: &Path, title: &str, trajectories: &[Trajectory]) -> anyhow::Re
             let (hx, hy) = t.footprint;
             Rectangle::new([(-hx, -hy), (hx, hy)], BLACK.mix(0.4).stroke_width(1))
         }))?;
+        for t in trajectories {
+            chart.draw_series(LineSeries::new(t.object_points.iter().copied(), BLUE.mix(0.6)))?;
+            chart.draw_series(t.marks.iter().map(|&m| Cross::new(m, 4, BLACK.mix(0.6))))?;
+        }
         Ok(())
     })?)
 }

@@ -80,6 +80,14 @@ pub trait Task: Send + Sync {
     fn info_bins(&self) -> Vec<InfoBins> {
         Vec::new()
     }
+
+    /// Info values that flag, at an episode's end, a stage of the task the episode reached
+    /// (1) or not (0), latched by the task (e.g. carry_box's `picked_up`): the evaluation
+    /// reports the rate of each over the graded episodes, per seed, beside the success rate
+    /// (the paper's real-robot table reports carry_box's pick-up stage apart). Default: none.
+    fn stage_successes(&self) -> Vec<String> {
+        Vec::new()
+    }
 }
 
 /// Evaluation steps grouped by the value of one info value ([`Task::info_bins`]).

@@ -114,7 +114,7 @@ impl World {
         }))
     }
 
-    fn object(&self, id: ObjectId) -> Result<&SceneObject> {
+    pub(super) fn object(&self, id: ObjectId) -> Result<&SceneObject> {
         self.objects.get(id.0).ok_or_else(|| {
             SimError::input("ObjectId", format!("{} (this world has {} objects)", id.0, self.objects.len()))
         })
@@ -175,6 +175,34 @@ impl World {
         self.physics.colliders[o.collider].set_shape(shape);
         self.objects[id.0].spec.half_extents = half_extents;
         Ok(())
+    }
+
+    /// Sets a dynamic box's density (kg/m³; per-episode mass randomization) and its mass with
+    /// it. An error for a static object or a bad value.
+    pub fn set_object_density(&mut self, id: ObjectId, density: f32) -> Result<()> {
+        let o = self.object(id)?.clone();
+        if o.spec.density.is_none() {
+            return Err(SimError::input(
+                "object density",
+                format!("object `{}` is static: only a dynamic box has a density", o.spec.name),
+            ));
+        }
+        if !(density.is_finite() && density > 0.0) {
+            return Err(SimError::input(
+                "object density",
+                format!("object `{}`: {density} kg/m³ (expected a finite value > 0)", o.spec.name),
+            ));
+        }
+        self.physics.colliders[o.collider].set_density(density);
+        self.physics.bodies[o.body].recompute_mass_properties_from_colliders(&self.physics.colliders);
+        self.objects[id.0].spec.density = Some(density);
+        Ok(())
+    }
+
+    /// The mass of an object's body (kg; 0 for a static object).
+    pub fn object_mass(&self, id: ObjectId) -> Result<f32> {
+        let o = self.object(id)?;
+        Ok(self.physics.bodies[o.body].mass())
     }
 
     /// Sets an object's friction coefficient (box/platform material randomization).

@@ -26,13 +26,7 @@ impl World {
     /// (a shin under a seat) cannot be resolved by lifting and are left to the solver. No step is
     /// needed: the shapes are queried directly.
     pub fn resting_penetration(&self) -> f32 {
-        let world_pose = |h: ColliderHandle| -> Pose {
-            let c = &self.physics.colliders[h];
-            match (c.parent(), c.position_wrt_parent()) {
-                (Some(parent), Some(local)) => *self.physics.bodies[parent].position() * *local,
-                _ => *c.position(),
-            }
-        };
+        let world_pose = |h: ColliderHandle| self.collider_pose(h);
         let scene: Vec<ColliderHandle> = std::iter::once(self.ground)
             .chain(self.objects.iter().map(|o| o.collider))
             .filter(|h| self.physics.colliders[*h].is_enabled())
@@ -64,6 +58,39 @@ impl World {
             }
         }
         lift
+    }
+
+    /// How deep (m, ≥ 0) the robot's colliders reach into scene object `id` at the current
+    /// state, in any direction (e.g. a box written into the hands of a carrying pose), queried
+    /// directly, no step needed.
+    pub fn object_penetration(&self, id: super::ObjectId) -> Result<f32> {
+        let object = self.object(id)?.collider;
+        let (object_pose, object_shape) =
+            (self.collider_pose(object), self.physics.colliders[object].shape());
+        let mut depth = 0.0f32;
+        for (h, _) in &self.robot.colliders {
+            let contact = rapier3d::parry::query::contact(
+                &object_pose,
+                object_shape,
+                &self.collider_pose(*h),
+                self.physics.colliders[*h].shape(),
+                0.0,
+            );
+            if let Ok(Some(c)) = contact {
+                depth = depth.max(-c.dist);
+            }
+        }
+        Ok(depth)
+    }
+
+    /// A collider's world pose from its parent body's current pose (colliders' own poses are
+    /// refreshed only by a step).
+    fn collider_pose(&self, h: ColliderHandle) -> Pose {
+        let c = &self.physics.colliders[h];
+        match (c.parent(), c.position_wrt_parent()) {
+            (Some(parent), Some(local)) => *self.physics.bodies[parent].position() * *local,
+            _ => *c.position(),
+        }
     }
 
     /// Lifts the robot straight up until no resting contact ([`World::resting_penetration`]) is
