@@ -18,7 +18,8 @@ use physhsi_core::config::{check_non_negative, check_range};
 use physhsi_core::perception::se3::pose_from;
 use physhsi_core::perception::tag::TagLayout;
 use physhsi_core::perception::visibility::{Visibility, VisibilityParams, tag_visibility};
-use physhsi_core::task::kit::random::{Range, random_rotation, symmetric, uniform};
+use physhsi_core::task::kit::object_mask::{EpisodeEstimate, ObjectMaskConfig};
+use physhsi_core::task::kit::random::{Range, uniform};
 use physhsi_core::task::{
     EstimateState, Mask, MaskFactory, ObjectEstimate, Pose, Snapshot, estimate_in_base,
 };
@@ -30,20 +31,11 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BoxMaskConfig {
-    /// Per-episode horizontal distance beyond which the estimate is coarse, U(lo, hi) (release
-    /// U(0.7, 2.0); the paper gives none).
-    pub tag_distance: Range,
-    /// Coarse estimate: per-episode offset per horizontal axis, U(±this) (paper ±0.05, release
-    /// ±0.2).
-    pub coarse_offset_xy: f32,
-    /// Coarse estimate: vertical offset, U(±this) (paper ±0.05, release ±0.4).
-    pub coarse_offset_z: f32,
-    /// Per-step position noise per axis, U(±this) (±0.05, paper and release).
-    pub position_noise: f32,
-    /// Per-step rotation noise angle, U(±this) degrees (±5).
-    pub rotation_noise_deg: f32,
-    /// Draw rotation axes from the positive octant only, as the release does (spec §2.5).
-    pub positive_octant_axes: bool,
+    /// The estimate's distances, offsets and noise, as for a static object (`[task.mask.estimate]`,
+    /// the kit's): tag distance U(0.7, 2.0); coarse offset paper ±0.05, release ±0.2 xy and
+    /// ±0.4 z; per-step noise ±0.05 m and ±5° (release: positive-octant axes); no per-episode
+    /// rotation offset (the release has none for the box).
+    pub estimate: ObjectMaskConfig,
     /// Full horizontal field of view, U(lo, hi) degrees per episode (paper: the D455's 86°;
     /// release U(85, 90)).
     pub hfov_deg: Range,
@@ -67,12 +59,7 @@ impl BoxMaskConfig {
     /// The paper's values (the tag distance is the release's: the paper gives none).
     pub fn paper() -> Self {
         Self {
-            tag_distance: [0.7, 2.0],
-            coarse_offset_xy: 0.05,
-            coarse_offset_z: 0.05,
-            position_noise: 0.05,
-            rotation_noise_deg: 5.0,
-            positive_octant_axes: false,
+            estimate: ObjectMaskConfig { rotation_offset_deg: 0.0, ..ObjectMaskConfig::paper() },
             hfov_deg: [86.0, 86.0],
             vfov_deg: [57.0, 57.0],
             facing_deg: [50.0, 70.0],
@@ -86,9 +73,11 @@ impl BoxMaskConfig {
     /// The release's values (spec §2.5).
     pub fn official() -> Self {
         Self {
-            coarse_offset_xy: 0.2,
-            coarse_offset_z: 0.4,
-            positive_octant_axes: true,
+            estimate: ObjectMaskConfig {
+                rotation_offset_deg: 0.0,
+                position_noise: 0.05,
+                ..ObjectMaskConfig::official()
+            },
             hfov_deg: [85.0, 90.0],
             vfov_deg: [55.0, 60.0],
             grasp_distance: 0.65,
@@ -98,20 +87,14 @@ impl BoxMaskConfig {
 
     /// Checks ranges and amplitudes; `section` is this table's config path, named in errors.
     pub fn validate(&self, section: &str) -> anyhow::Result<()> {
-        check_range(&format!("{section}.tag_distance"), self.tag_distance, 0.0, 100.0)?;
+        self.estimate.validate(&format!("{section}.estimate"))?;
         check_range(&format!("{section}.hfov_deg"), self.hfov_deg, 1.0, 179.0)?;
         check_range(&format!("{section}.vfov_deg"), self.vfov_deg, 1.0, 179.0)?;
         check_range(&format!("{section}.facing_deg"), self.facing_deg, 0.0, 180.0)?;
-        let keys = [
-            ("coarse_offset_xy", self.coarse_offset_xy),
-            ("coarse_offset_z", self.coarse_offset_z),
-            ("position_noise", self.position_noise),
-            ("rotation_noise_deg", self.rotation_noise_deg),
-            ("grasp_distance", self.grasp_distance),
-            ("min_depth", self.min_depth),
-        ]
-        .map(|(key, v)| (format!("{section}.{key}"), v));
-        check_non_negative(keys.iter().map(|(k, v)| (k.as_str(), *v)))?;
+        check_non_negative([
+            (format!("{section}.grasp_distance").as_str(), self.grasp_distance),
+            (format!("{section}.min_depth").as_str(), self.min_depth),
+        ])?;
         physhsi_core::config::check_positive([
             (format!("{section}.tag_size").as_str(), self.tag_size),
             (format!("{section}.max_distance").as_str(), self.max_distance),
@@ -137,8 +120,7 @@ pub fn top_tag_corners(pose: &Pose, half: &Vec3, tag_size: f32) -> [nalgebra::Po
 pub struct BoxMask {
     cfg: BoxMaskConfig,
     object: String,
-    tag_distance: f32,
-    coarse_offset: Vec3,
+    episode: EpisodeEstimate,
     params: VisibilityParams,
     seen: bool,
 }
@@ -153,14 +135,12 @@ impl BoxMask {
             min_depth: cfg.min_depth,
             max_distance: cfg.max_distance,
         };
-        Self {
-            tag_distance: cfg.tag_distance[0],
-            cfg,
-            object: object.into(),
+        let episode = EpisodeEstimate {
+            tag_distance: cfg.estimate.tag_distance[0],
             coarse_offset: Vec3::zeros(),
-            params,
-            seen: false,
-        }
+            rotation_offset: Quat::identity(),
+        };
+        Self { cfg, object: object.into(), episode, params, seen: false }
     }
 
     /// This episode's visibility thresholds.
@@ -170,7 +150,7 @@ impl BoxMask {
 
     /// This episode's tag distance.
     pub fn tag_distance(&self) -> f32 {
-        self.tag_distance
+        self.episode.tag_distance
     }
 
     /// Whether the tag on the box at `truth` is visible from the head camera of `s`.
@@ -184,12 +164,7 @@ impl BoxMask {
 impl Mask for BoxMask {
     fn reset(&mut self, rng: &mut dyn RngCore) {
         let c = &self.cfg;
-        self.tag_distance = uniform(rng, c.tag_distance);
-        self.coarse_offset = Vec3::new(
-            symmetric(rng, c.coarse_offset_xy),
-            symmetric(rng, c.coarse_offset_xy),
-            symmetric(rng, c.coarse_offset_z),
-        );
+        self.episode = c.estimate.draw_episode(rng);
         self.params.hfov = uniform(rng, c.hfov_deg).to_radians();
         self.params.vfov = uniform(rng, c.vfov_deg).to_radians();
         self.params.facing_cos = uniform(rng, c.facing_deg).to_radians().cos();
@@ -199,9 +174,10 @@ impl Mask for BoxMask {
     fn perceive(&mut self, s: &Snapshot, truth: &Pose, rng: &mut dyn RngCore) -> ObjectEstimate {
         let d = (truth.pos - s.base.pos).xy().norm();
         let visible = self.visibility(s, truth).visible();
-        self.seen = (self.seen || visible) && d < self.tag_distance;
+        self.seen = (self.seen || visible) && d < self.episode.tag_distance;
+        let estimate = &self.cfg.estimate;
         let (mut pose, state) = if !self.seen {
-            (Pose::new(truth.pos + self.coarse_offset, Quat::identity()), EstimateState::Coarse)
+            (estimate.coarse_pose(&self.episode, truth), EstimateState::Coarse)
         } else if !visible && d < self.cfg.grasp_distance {
             return estimate_in_base(s, truth, EstimateState::Masked, 0.0);
         } else if visible {
@@ -209,9 +185,7 @@ impl Mask for BoxMask {
         } else {
             (*truth, EstimateState::Propagated)
         };
-        let n = self.cfg.position_noise;
-        pose.pos += Vec3::new(symmetric(rng, n), symmetric(rng, n), symmetric(rng, n));
-        pose.rot *= random_rotation(rng, self.cfg.rotation_noise_deg, self.cfg.positive_octant_axes);
+        estimate.add_noise(&self.episode, &mut pose, rng);
         estimate_in_base(s, &pose, state, 0.0)
     }
 }
@@ -246,12 +220,14 @@ mod tests {
     }
 
     fn quiet() -> BoxMaskConfig {
-        BoxMaskConfig {
+        let paper = BoxMaskConfig::paper();
+        let estimate = ObjectMaskConfig {
             position_noise: 0.0,
             rotation_noise_deg: 0.0,
             tag_distance: [1.5, 1.5],
-            ..BoxMaskConfig::paper()
-        }
+            ..paper.estimate
+        };
+        BoxMaskConfig { estimate, ..paper }
     }
 
     fn perceive(mask: &mut BoxMask, s: &Snapshot, rng: &mut rand_chacha::ChaCha8Rng) -> ObjectEstimate {

@@ -78,24 +78,63 @@ impl ObjectMaskConfig {
     }
 }
 
+/// One episode's draws of an [`ObjectMaskConfig`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EpisodeEstimate {
+    /// Below this horizontal distance the tag is read.
+    pub tag_distance: f32,
+    /// Offset of the coarse position.
+    pub coarse_offset: Vec3,
+    /// Rotation offset of every estimate.
+    pub rotation_offset: Quat,
+}
+
+impl ObjectMaskConfig {
+    /// Draws one episode's values: the tag distance, the coarse offset (x, y, z) and the
+    /// rotation offset, in that order.
+    pub fn draw_episode(&self, rng: &mut dyn RngCore) -> EpisodeEstimate {
+        let tag_distance = uniform(rng, self.tag_distance);
+        let coarse_offset = Vec3::new(
+            symmetric(rng, self.coarse_offset_xy),
+            symmetric(rng, self.coarse_offset_xy),
+            symmetric(rng, self.coarse_offset_z),
+        );
+        let rotation_offset = random_rotation(rng, self.rotation_offset_deg, self.positive_octant_axes);
+        EpisodeEstimate { tag_distance, coarse_offset, rotation_offset }
+    }
+
+    /// The coarse estimate of an object at `truth`: its position plus the episode's offset, the
+    /// world identity as orientation (what a user-given coarse position carries).
+    pub fn coarse_pose(&self, episode: &EpisodeEstimate, truth: &Pose) -> Pose {
+        Pose::new(truth.pos + episode.coarse_offset, Quat::identity())
+    }
+
+    /// Adds one step's noise to an estimated pose: U(±position_noise) per axis, then the
+    /// rotation `pose ⊗ offset ⊗ noise`.
+    pub fn add_noise(&self, episode: &EpisodeEstimate, pose: &mut Pose, rng: &mut dyn RngCore) {
+        let n = self.position_noise;
+        pose.pos += Vec3::new(symmetric(rng, n), symmetric(rng, n), symmetric(rng, n));
+        let noise = random_rotation(rng, self.rotation_noise_deg, self.positive_octant_axes);
+        pose.rot = pose.rot * episode.rotation_offset * noise;
+    }
+}
+
 /// Per-env mask of one static object.
 #[derive(Debug, Clone)]
 pub struct StaticObjectMask {
     cfg: ObjectMaskConfig,
-    tag_distance: f32,
-    coarse_offset: Vec3,
-    rotation_offset: Quat,
+    episode: EpisodeEstimate,
 }
 
 impl StaticObjectMask {
     /// A mask with `cfg`; call [`Mask::reset`] before use.
     pub fn new(cfg: ObjectMaskConfig) -> Self {
-        Self {
+        let episode = EpisodeEstimate {
             tag_distance: cfg.tag_distance[0],
-            cfg,
             coarse_offset: Vec3::zeros(),
             rotation_offset: Quat::identity(),
-        }
+        };
+        Self { cfg, episode }
     }
 
     /// Makes a fresh mask with `cfg` for every environment (an observation term's
@@ -106,33 +145,23 @@ impl StaticObjectMask {
 
     /// The episode's tag distance.
     pub fn tag_distance(&self) -> f32 {
-        self.tag_distance
+        self.episode.tag_distance
     }
 }
 
 impl Mask for StaticObjectMask {
     fn reset(&mut self, rng: &mut dyn RngCore) {
-        self.tag_distance = uniform(rng, self.cfg.tag_distance);
-        self.coarse_offset = Vec3::new(
-            symmetric(rng, self.cfg.coarse_offset_xy),
-            symmetric(rng, self.cfg.coarse_offset_xy),
-            symmetric(rng, self.cfg.coarse_offset_z),
-        );
-        self.rotation_offset =
-            random_rotation(rng, self.cfg.rotation_offset_deg, self.cfg.positive_octant_axes);
+        self.episode = self.cfg.draw_episode(rng);
     }
 
     fn perceive(&mut self, s: &Snapshot, truth: &Pose, rng: &mut dyn RngCore) -> ObjectEstimate {
         let d_xy = (truth.pos - s.base.pos).xy().norm();
-        let (mut pose, state) = if d_xy >= self.tag_distance {
-            (Pose::new(truth.pos + self.coarse_offset, Quat::identity()), EstimateState::Coarse)
+        let (mut pose, state) = if d_xy >= self.episode.tag_distance {
+            (self.cfg.coarse_pose(&self.episode, truth), EstimateState::Coarse)
         } else {
             (*truth, EstimateState::Fine)
         };
-        let n = self.cfg.position_noise;
-        pose.pos += Vec3::new(symmetric(rng, n), symmetric(rng, n), symmetric(rng, n));
-        let noise = random_rotation(rng, self.cfg.rotation_noise_deg, self.cfg.positive_octant_axes);
-        pose.rot = pose.rot * self.rotation_offset * noise;
+        self.cfg.add_noise(&self.episode, &mut pose, rng);
         estimate_in_base(s, &pose, state, 0.0)
     }
 }
