@@ -3,8 +3,9 @@
 //! pick-up stage, termination and the success tests.
 
 use crate::config::CarryBoxConfig;
+use crate::observation::ObservationFlag;
 use crate::scene::{
-    BOX, BoxScene, SceneIds, box_around_robot, box_upright, draw_goal, draw_half_extents, goal, goal_height,
+    BOX, BoxScene, SceneIds, box_around_robot, draw_goal, draw_half_extents, goal, goal_height,
     goal_near_carried_box,
 };
 use physhsi_core::motion::features::ObjectPose;
@@ -148,10 +149,7 @@ impl CarryBoxEnv {
     /// goal, upright.
     pub fn succeeded(&self, s: &Snapshot) -> bool {
         let c = &self.cfg.success;
-        match (box_upright(s, c.max_tilt), goal(s)) {
-            (Some((pos, upright)), Some(g)) => upright && (pos - g).norm() < c.distance,
-            _ => false,
-        }
+        ObservationFlag { distance: c.distance, max_tilt: c.max_tilt }.placed(s)
     }
 
     /// Whether the episode has picked the box up (latched by [`TaskEnv::advance`]).

@@ -38,11 +38,10 @@
 use crate::observation::ObservationFlag;
 use crate::scene::{BOX, START_PLATFORM, goal};
 use physhsi_core::config::{check_non_negative, check_positive};
-use physhsi_core::task::kit::approach::{ApproachConfig, ApproachReward, ApproachWeights};
-use physhsi_core::task::kit::forms::yaw_error;
+use physhsi_core::task::kit::approach::{ApproachConfig, ApproachReward, ApproachWeights, walking_terms};
 pub use physhsi_core::task::kit::forms::{RewardForm, YawError};
 use physhsi_core::task::{Reward, RewardGroup, Snapshot, WeightedReward};
-use physhsi_math::{Vec3, heading};
+use physhsi_math::Vec3;
 use serde::{Deserialize, Serialize};
 
 /// The height term of the paper's r_put.
@@ -204,10 +203,6 @@ pub struct CarryState {
     pub goal: Vec3,
     /// Pelvis.
     pub pelvis: Vec3,
-    /// Pelvis horizontal velocity (world).
-    pub vel_xy: nalgebra::Vector2<f32>,
-    /// Pelvis heading.
-    pub heading: f32,
     /// Mean of the two palms.
     pub hands: Vec3,
 }
@@ -219,8 +214,6 @@ impl CarryState {
             box_pos: s.object(BOX)?.pose.pos,
             goal: goal(s)?,
             pelvis: s.base.pos,
-            vel_xy: s.base.lin_vel.xy(),
-            heading: heading(&s.base.rot),
             hands: 0.5 * (s.links.left_palm.pos + s.links.right_palm.pos),
         })
     }
@@ -238,17 +231,6 @@ impl CarryState {
     /// d_og: 3-D box–goal distance.
     pub fn box_goal_distance(&self) -> f32 {
         (self.box_pos - self.goal).norm()
-    }
-
-    /// exp(−5(v* − d·v)²) + `heading_weight`·exp(−0.75|Δθ(d)|) toward `target` (the walking
-    /// terms of r_loco, r_carry and the release's walk and relocation).
-    fn walk_toward(&self, target: &Vec3, cfg: &CarryRewardConfig, yaw: YawError) -> (f32, f32) {
-        let to = (target - self.pelvis).xy();
-        let d = to.norm().max(1e-6);
-        let dir = to / d;
-        let speed = (-5.0 * (cfg.target_speed - dir.dot(&self.vel_xy)).powi(2)).exp();
-        let err = yaw_error(yaw, dir.y.atan2(dir.x), self.heading);
-        (speed, (-0.75 * err.abs()).exp())
     }
 }
 
@@ -285,14 +267,14 @@ impl Reward for CarryTerm {
 
 /// Paper r_carry: 0 if d_ob > 0.7; 2.2 if d_bg < 0.7; else
 /// exp(−5(0.85 − d#·v)²) + 0.5·exp(−0.75|Δθ(d#)|) + 0.7·exp(−3‖p_o − p_hand‖²).
-pub fn paper_carry(_s: &Snapshot, c: &CarryState, cfg: &CarryRewardConfig) -> f32 {
+pub fn paper_carry(s: &Snapshot, c: &CarryState, cfg: &CarryRewardConfig) -> f32 {
     if c.box_distance() > cfg.box_near_distance {
         return 0.0;
     }
     if c.goal_distance() < cfg.goal_near_distance {
         return 2.2;
     }
-    let (speed, head) = c.walk_toward(&c.goal, cfg, cfg.yaw_error);
+    let (speed, head) = walking_terms(s, &c.goal, cfg.target_speed, cfg.yaw_error);
     speed + 0.5 * head + 0.7 * (-3.0 * (c.box_pos - c.hands).norm_squared()).exp()
 }
 
@@ -326,11 +308,11 @@ pub fn paper_put(_s: &Snapshot, c: &CarryState, cfg: &CarryRewardConfig) -> f32 
 
 /// Release walk_task: exp(−5(0.85 − d*·v)²) + 0.5·exp(−0.75|wrap Δθ(d*)|); 1.5 if d_ob < 0.7 or
 /// d_og < 0.05.
-pub fn release_walk(_s: &Snapshot, c: &CarryState, cfg: &CarryRewardConfig) -> f32 {
+pub fn release_walk(s: &Snapshot, c: &CarryState, cfg: &CarryRewardConfig) -> f32 {
     if c.box_distance() < cfg.box_near_distance || c.box_goal_distance() < cfg.put_tolerance {
         return 1.5;
     }
-    let (speed, head) = c.walk_toward(&c.box_pos, cfg, YawError::Wrapped);
+    let (speed, head) = walking_terms(s, &c.box_pos, cfg.target_speed, YawError::Wrapped);
     speed + 0.5 * head
 }
 
@@ -359,7 +341,7 @@ pub fn release_relocation(s: &Snapshot, c: &CarryState, cfg: &CarryRewardConfig)
     if d < cfg.put_tolerance {
         return 3.5;
     }
-    let (speed, head) = c.walk_toward(&c.goal, cfg, YawError::Wrapped);
+    let (speed, head) = walking_terms(s, &c.goal, cfg.target_speed, YawError::Wrapped);
     let v_g = if c.goal_distance() < cfg.goal_near_distance { 1.0 } else { speed };
     let p = if (c.box_pos - c.goal).xy().norm() <= RELEASE_LIFTED {
         (-3.0 * (c.box_pos.z - c.goal.z).abs()).exp()

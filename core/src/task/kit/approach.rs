@@ -93,12 +93,25 @@ impl Reward for ApproachReward {
         if d_xy < self.cfg.near_distance {
             return w.saturated;
         }
-        let dir = to_object / d_xy;
-        let speed = dir.dot(&s.base.lin_vel.xy());
-        let err = yaw_error(yaw_kind, dir.y.atan2(dir.x), heading(&s.base.rot));
-        w.speed * (-5.0 * (self.cfg.target_speed - speed).powi(2)).exp()
-            + w.heading * (-0.75 * err.abs()).exp()
+        let (speed, head) = walking_terms(s, &object.pose.pos, self.cfg.target_speed, yaw_kind);
+        w.speed * speed + w.heading * head
     }
+}
+
+/// The two walking terms toward the world point `target`, unweighted: exp(−5(v* − d*·v_xy)²)
+/// and exp(−0.75|Δθ(d*, d_b)|), with the yaw error measured as `yaw_kind` says (r_loco's, and
+/// any task term that walks toward a point, e.g. carry_box's toward the goal).
+pub fn walking_terms(
+    s: &Snapshot,
+    target: &physhsi_math::Vec3,
+    target_speed: f32,
+    yaw_kind: YawError,
+) -> (f32, f32) {
+    let to = (target - s.base.pos).xy();
+    let dir = to / to.norm().max(1e-6);
+    let speed = dir.dot(&s.base.lin_vel.xy());
+    let err = yaw_error(yaw_kind, dir.y.atan2(dir.x), heading(&s.base.rot));
+    ((-5.0 * (target_speed - speed).powi(2)).exp(), (-0.75 * err.abs()).exp())
 }
 
 #[cfg(test)]
