@@ -18,3 +18,4 @@ mod sit_down_smoke;
 mod sit_down_tracking;
 mod stable_sitting;
 mod third_party_task;
+mod upright_assist;

@@ -222,6 +222,10 @@ pub trait VecEnv {
     fn save_state(&self) -> Result<Vec<u8>, EnvError>;
     /// Restores a state written by [`VecEnv::save_state`].
     fn load_state(&mut self, bytes: &[u8]) -> Result<(), EnvError>;
+    /// The learner reports how many env steps training has taken so far, before each rollout
+    /// (curricula that follow training progress; a resumed run reports the restored count).
+    /// Evaluation never calls it. The default ignores it.
+    fn set_training_progress(&mut self, _env_steps: u64) {}
     /// The share of its step work since the last call that went into physics (the rest being
     /// observations, rewards and resets), for the training time split; `None` when the env
     /// does not measure it (its whole step then counts as simulation).

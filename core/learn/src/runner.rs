@@ -414,6 +414,7 @@ impl<E: VecEnv> Runner<E> {
 
     /// Collects `steps_per_env` steps from every env and prepares the PPO batch.
     fn rollout(&mut self) -> Result<(RolloutBatch, RolloutStats), LearnError> {
+        self.env.set_training_progress(self.state.env_steps);
         let n = self.env.num_envs();
         let t_len = self.cfg.steps_per_env;
         let heads = self.learner.ac.heads();

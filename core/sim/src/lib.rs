@@ -3,6 +3,7 @@
 //! deterministic stepping.
 
 mod actuation;
+pub mod assist;
 pub mod batch;
 pub mod bench;
 pub mod config;
@@ -14,6 +15,7 @@ pub mod randomization;
 pub mod terrain;
 pub mod world;
 
+pub use assist::UprightAssist;
 pub use batch::{BatchStats, SimBatch, env_rng};
 pub use config::{BlowUpThresholds, FrictionModel, Profile, SimConfig};
 pub use error::{Result, SimError};

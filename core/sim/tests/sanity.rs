@@ -249,3 +249,38 @@ fn passive_standing_time_over_solver_settings() {
         );
     }
 }
+
+/// The upright assist (a training aid) holds the default pose up where the passive PD alone
+/// falls: zero actions on flat ground for 3 s, once without it (the robot tips over within
+/// 1.5 s) and once with a 300 N·m/rad spring and 5 N·m·s/rad of damping on the pelvis (it is
+/// still upright after 3 s, tilt below 0.3 rad, pelvis above 0.6 m). Measured (2026-12-21):
+/// passive 0.74 s; with 300 N·m/rad and damping 0, 5 or 10 upright for the whole 3 s (pitch
+/// 0.03–0.06 rad at the end), with 150 N·m/rad it tips over at 1.04 s; damping 20 or more is
+/// unstable at the 5 ms explicit step (tipped over within 0.42 s, spinning at 45–68 rad/s):
+/// the pelvis alone, not the whole robot, takes the torque.
+#[test]
+fn upright_assist_keeps_the_passive_default_pose_standing() {
+    let Some(m) = model() else { return };
+    let cfg = SimConfig::default();
+    let upright_time = |assist: physhsi_sim::UprightAssist| {
+        let mut w = World::new(m.clone(), &cfg).unwrap();
+        w.set_upright_assist(assist);
+        let policy_dt = cfg.dt * cfg.decimation as f32;
+        let mut t = 0.0;
+        while t < 3.0 {
+            assert!(w.step(&[0.0; NUM_JOINTS]).is_ok(), "blow-up at {t} s");
+            let r = w.robot();
+            let (roll, pitch, _) = euler_xyz(&r.root_rot);
+            if !(r.root_pos.z > 0.6 && roll.abs() < 0.3 && pitch.abs() < 0.3) {
+                break;
+            }
+            t += policy_dt;
+        }
+        t
+    };
+    let passive = upright_time(physhsi_sim::UprightAssist::OFF);
+    let assisted = upright_time(physhsi_sim::UprightAssist { stiffness: 300.0, damping: 5.0 });
+    eprintln!("upright: passive {passive:.2} s, assisted {assisted:.2} s (of 3 s)");
+    assert!(passive < 1.5, "the passive default pose stood {passive} s: the comparison says nothing");
+    assert!(assisted >= 3.0, "assisted, the robot tipped over after {assisted} s");
+}

@@ -21,6 +21,125 @@ pub struct EnvConfig {
     /// `tracking_lost` (DeepMimic's early termination); 0 (the default, the paper) never does.
     /// A task without reference motions refuses any other value.
     pub reference_max_pelvis_error: f32,
+    /// The upright spring on the pelvis during training and its schedule (off by default; the
+    /// paper has none).
+    #[serde(default)]
+    pub assist: AssistConfig,
+}
+
+/// Largest stable `upright_damping · sim.dt` (N·m·s²/rad): 10 N·m·s/rad at the release's 5 ms
+/// substep (measured, [`AssistConfig::validate`]).
+pub const MAX_DAMPING_TIMES_DT: f32 = 0.05;
+
+/// A training aid, not in the paper: an upright spring on the pelvis
+/// ([`physhsi_sim::UprightAssist`]) at full strength until the run has taken
+/// `full_until_env_steps` env steps, then weakened linearly to nothing at `zero_at_env_steps`
+/// ("helping hand" curricula, e.g. HoST's pulling force for standing up). The strength follows
+/// the learner's env-step count ([`physhsi_learn::env::VecEnv::set_training_progress`]), so a
+/// resumed run continues the schedule; evaluation, benchmarks of the simulator and deployment
+/// never apply it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AssistConfig {
+    /// Torque per radian of pelvis tilt at full strength (N·m/rad); 0 = off.
+    pub upright_stiffness: f32,
+    /// Torque per rad/s of pelvis roll and pitch rate at full strength (N·m·s/rad).
+    pub upright_damping: f32,
+    /// Env steps (all envs together) at full strength.
+    pub full_until_env_steps: u64,
+    /// Env steps at which the strength has fallen linearly to 0.
+    pub zero_at_env_steps: u64,
+}
+
+impl Default for AssistConfig {
+    fn default() -> Self {
+        Self { upright_stiffness: 0.0, upright_damping: 0.0, full_until_env_steps: 0, zero_at_env_steps: 0 }
+    }
+}
+
+impl AssistConfig {
+    /// Whether the config applies any assistance at all.
+    pub fn enabled(&self) -> bool {
+        self.gains().is_active() && self.zero_at_env_steps > 0
+    }
+
+    /// The full-strength gains.
+    pub fn gains(&self) -> physhsi_sim::UprightAssist {
+        physhsi_sim::UprightAssist { stiffness: self.upright_stiffness, damping: self.upright_damping }
+    }
+
+    /// The strength in [0, 1] after `env_steps` env steps of training.
+    pub fn strength(&self, env_steps: u64) -> f32 {
+        if !self.enabled() || env_steps >= self.zero_at_env_steps {
+            0.0
+        } else if env_steps <= self.full_until_env_steps {
+            1.0
+        } else {
+            let span = (self.zero_at_env_steps - self.full_until_env_steps) as f64;
+            (1.0 - (env_steps - self.full_until_env_steps) as f64 / span) as f32
+        }
+    }
+
+    /// Checks the gains against the physics substep `dt` (s) and the schedule; the error names
+    /// the key. The damping is explicit, on the pelvis alone: measured on the G1 at dt = 5 ms,
+    /// 10 N·m·s/rad is stable and 20 throws the robot over, so `upright_damping · dt` may not
+    /// exceed [`MAX_DAMPING_TIMES_DT`].
+    pub fn validate(&self, dt: f32) -> anyhow::Result<()> {
+        crate::config::check_non_negative([
+            ("env.assist.upright_stiffness", self.upright_stiffness),
+            ("env.assist.upright_damping", self.upright_damping),
+        ])?;
+        anyhow::ensure!(
+            self.upright_damping * dt <= MAX_DAMPING_TIMES_DT,
+            "env.assist.upright_damping = {}: with sim.dt = {dt} s the explicit damping on the pelvis is unstable (expected at most {} N·m·s/rad)",
+            self.upright_damping,
+            MAX_DAMPING_TIMES_DT / dt
+        );
+        anyhow::ensure!(
+            self.zero_at_env_steps >= self.full_until_env_steps,
+            "env.assist.zero_at_env_steps = {} is before env.assist.full_until_env_steps = {} (expected the end of the schedule after its full-strength part)",
+            self.zero_at_env_steps,
+            self.full_until_env_steps
+        );
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn assist_strength_holds_then_falls_linearly_to_zero() {
+        let a = AssistConfig {
+            upright_stiffness: 300.0,
+            upright_damping: 40.0,
+            full_until_env_steps: 1_000,
+            zero_at_env_steps: 3_000,
+        };
+        assert_eq!(a.strength(0), 1.0);
+        assert_eq!(a.strength(1_000), 1.0);
+        assert!((a.strength(1_500) - 0.75).abs() < 1e-6);
+        assert!((a.strength(2_999) - 0.0005).abs() < 1e-6);
+        assert_eq!(a.strength(3_000), 0.0);
+        assert_eq!(a.strength(10_000), 0.0);
+        assert_eq!(AssistConfig::default().strength(0), 0.0);
+        assert_eq!(AssistConfig { upright_stiffness: 0.0, upright_damping: 0.0, ..a }.strength(0), 0.0);
+    }
+
+    #[test]
+    fn assist_validation_names_the_key() {
+        let bad = AssistConfig { upright_stiffness: -1.0, ..AssistConfig::default() };
+        assert!(bad.validate(0.005).unwrap_err().to_string().contains("env.assist.upright_stiffness"));
+        let backwards =
+            AssistConfig { full_until_env_steps: 10, zero_at_env_steps: 5, ..AssistConfig::default() };
+        assert!(backwards.validate(0.005).unwrap_err().to_string().contains("env.assist.zero_at_env_steps"));
+        let unstable = AssistConfig { upright_damping: 20.0, ..AssistConfig::default() };
+        let e = unstable.validate(0.005).unwrap_err().to_string();
+        assert!(e.contains("env.assist.upright_damping = 20") && e.contains("at most 10"), "{e}");
+        AssistConfig { upright_damping: 10.0, ..AssistConfig::default() }.validate(0.005).unwrap();
+        AssistConfig::default().validate(0.005).unwrap();
+    }
 }
 
 impl EnvConfig {
@@ -33,6 +152,7 @@ impl EnvConfig {
             amp_window: 10,
             reset: ResetConfig::default(),
             reference_max_pelvis_error: 0.0,
+            assist: AssistConfig::default(),
         }
     }
 }

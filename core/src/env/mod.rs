@@ -20,7 +20,7 @@ pub(crate) use slot::Perceived;
 pub use crate::task::reset::{ResetConfig, default_state, reference_state};
 pub use amp::frame_features;
 pub use capture::{StepMemory, capture, remember};
-pub use config::EnvConfig;
+pub use config::{AssistConfig, EnvConfig, MAX_DAMPING_TIMES_DT};
 pub use expert::MotionExpert;
 
 use crate::observe::{ObservationConfig, PolicyInput};
@@ -120,6 +120,7 @@ impl TaskVecEnv {
             "env.reference_max_pelvis_error",
             cfg.reference_max_pelvis_error,
         )])?;
+        cfg.assist.validate(sim_cfg.dt)?;
         let task_schema = build.task_observation.schema();
         let dt = sim_cfg.dt * sim_cfg.decimation as f32;
         let max_steps = (build.episode_length_s / dt).ceil() as u32;
@@ -170,6 +171,7 @@ impl TaskVecEnv {
             reference: build.motion.clone(),
             tracks_reference,
             offers_reference_actions: false,
+            assist: physhsi_sim::UprightAssist::OFF,
             dt,
         };
         Ok(Self {
@@ -430,6 +432,21 @@ impl VecEnv for TaskVecEnv {
 
     fn load_state(&mut self, _bytes: &[u8]) -> Result<(), EnvError> {
         Err(EnvError::StateUnsupported("simulated task environments cannot restore a saved state".into()))
+    }
+
+    /// Sets the upright assist's strength for the next steps from the training's env-step
+    /// count ([`AssistConfig::strength`]).
+    fn set_training_progress(&mut self, env_steps: u64) {
+        let assist = &self.shared.cfg.assist;
+        if !assist.enabled() {
+            return;
+        }
+        let strength = assist.strength(env_steps);
+        let before = assist.strength(env_steps.saturating_sub(1));
+        if env_steps == 0 || (10.0 * strength).ceil() != (10.0 * before).ceil() {
+            tracing::info!(env_steps, strength = format!("{strength:.2}"), "upright assist");
+        }
+        self.shared.assist = assist.gains().scaled(strength);
     }
 
     fn take_physics_share(&mut self) -> Option<f64> {

@@ -245,6 +245,7 @@ impl<E: VecEnv> OffPolicyRunner<E> {
     /// One iteration: `steps_per_env` env steps, each followed by its share of updates.
     fn iterate(&mut self) -> Result<IterationLog, LearnError> {
         let t0 = Instant::now();
+        self.env.set_training_progress(self.state.env_steps);
         let n = self.env.num_envs();
         let w_style = self.cfg.reward.style.weight(self.state.iteration);
         let (a_env, a_style) = self.composer.channel_coefs(w_style);

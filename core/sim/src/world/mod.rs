@@ -20,6 +20,7 @@ pub use placement::LIFT_TOLERANCE_M;
 pub use state::{ObjectState, RobotState, RobotStateWrite};
 
 use crate::actuation::{DelayBuffer, PdGains};
+use crate::assist::UprightAssist;
 use crate::config::SimConfig;
 use crate::convert::{pose_rp, vec_na, vec_rp};
 use crate::error::{Result, SimError};
@@ -74,6 +75,7 @@ pub struct World {
     tau: JointArray,
     tau_raw: JointArray,
     max_abs_tau: JointArray,
+    assist: UprightAssist,
     blown: Option<BlowUp>,
 }
 
@@ -99,6 +101,7 @@ impl World {
             tau: [0.0; NUM_JOINTS],
             tau_raw: [0.0; NUM_JOINTS],
             max_abs_tau: [0.0; NUM_JOINTS],
+            assist: UprightAssist::OFF,
             blown: None,
         };
         world.reset_delay_buffer();
@@ -234,6 +237,12 @@ impl World {
         Ok(())
     }
 
+    /// Sets the upright spring on the pelvis applied on every following substep (a training
+    /// aid, [`UprightAssist`]; [`UprightAssist::OFF`], the default, applies nothing).
+    pub fn set_upright_assist(&mut self, assist: UprightAssist) {
+        self.assist = assist;
+    }
+
     /// Fills the delay buffer with the current pose (q − q_default), so a zero-delay or delayed
     /// target holds the robot where it is until new actions arrive (release behaviour at reset).
     pub fn reset_delay_buffer(&mut self) {
@@ -298,6 +307,7 @@ impl World {
             torques(self, &q, &qd, &mut tau, &mut tau_raw);
             self.tau_raw = tau_raw;
             self.apply_torques(&tau);
+            self.apply_assist();
             for (m, t) in self.max_abs_tau.iter_mut().zip(&tau) {
                 *m = m.max(t.abs());
             }
@@ -378,6 +388,19 @@ impl World {
             let torque = axis * tau[j];
             self.physics.bodies[child].add_torque(torque, false);
             self.physics.bodies[parent].add_torque(-torque, false);
+        }
+    }
+
+    /// Adds the upright spring's torque to the pelvis (after [`World::apply_torques`] has reset
+    /// the bodies' torques for this substep).
+    fn apply_assist(&mut self) {
+        if !self.assist.is_active() {
+            return;
+        }
+        if let Some(rb) = self.physics.bodies.get_mut(self.robot.bodies[0]) {
+            let rot = crate::convert::quat_na(rb.position().rotation);
+            let torque = self.assist.torque(&rot, &vec_na(rb.angvel()));
+            rb.add_torque(vec_rp(&torque), false);
         }
     }
 
