@@ -2,7 +2,7 @@
 //! hand" of assisted-learning curricula (e.g. HoST's pulling force for standing up). It pulls the
 //! pelvis's up axis toward the world's and damps its roll and pitch rates, so a policy can explore
 //! stepping and sitting before it can balance; a curriculum lowers it to nothing during training
-//! (`physhsi::env::AssistConfig`). Evaluation and deployment never apply it.
+//! (`physhsi_core::env::AssistConfig`). Evaluation and deployment never apply it.
 
 use physhsi_math::{Quat, Vec3};
 

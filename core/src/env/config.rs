@@ -105,6 +105,21 @@ impl AssistConfig {
     }
 }
 
+impl EnvConfig {
+    /// Defaults of `profile` (the same in both: what differs between the paper and the
+    /// release here is the policy inputs').
+    pub fn for_profile(_profile: Profile) -> Self {
+        Self {
+            num_envs: 64,
+            threads: 0,
+            amp_window: 10,
+            reset: ResetConfig::default(),
+            reference_max_pelvis_error: 0.0,
+            assist: AssistConfig::default(),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -139,20 +154,5 @@ mod tests {
         assert!(e.contains("env.assist.upright_damping = 20") && e.contains("at most 10"), "{e}");
         AssistConfig { upright_damping: 10.0, ..AssistConfig::default() }.validate(0.005).unwrap();
         AssistConfig::default().validate(0.005).unwrap();
-    }
-}
-
-impl EnvConfig {
-    /// Defaults of `profile` (the same in both: what differs between the paper and the
-    /// release here is the policy inputs').
-    pub fn for_profile(_profile: Profile) -> Self {
-        Self {
-            num_envs: 64,
-            threads: 0,
-            amp_window: 10,
-            reset: ResetConfig::default(),
-            reference_max_pelvis_error: 0.0,
-            assist: AssistConfig::default(),
-        }
     }
 }

@@ -86,6 +86,8 @@ pub struct TaskVecEnv {
     /// Summed slot seconds in physics and in the rest of the step since the last
     /// [`VecEnv::take_physics_share`].
     step_seconds: (f64, f64),
+    /// The upright assist's strength in tenths (rounded up) when it was last logged.
+    assist_tenth_logged: Option<u8>,
 }
 
 /// An MCAP recording of the first envs, one message set per control step (50 Hz).
@@ -187,6 +189,7 @@ impl TaskVecEnv {
             blowups: 0,
             recording: None,
             step_seconds: (0.0, 0.0),
+            assist_tenth_logged: None,
         })
     }
 
@@ -442,9 +445,10 @@ impl VecEnv for TaskVecEnv {
             return;
         }
         let strength = assist.strength(env_steps);
-        let before = assist.strength(env_steps.saturating_sub(1));
-        if env_steps == 0 || (10.0 * strength).ceil() != (10.0 * before).ceil() {
+        let tenth = (10.0 * strength).ceil() as u8;
+        if self.assist_tenth_logged != Some(tenth) {
             tracing::info!(env_steps, strength = format!("{strength:.2}"), "upright assist");
+            self.assist_tenth_logged = Some(tenth);
         }
         self.shared.assist = assist.gains().scaled(strength);
     }
