@@ -159,4 +159,17 @@ fn a_tracking_stage_warm_starts_from_a_plain_run_and_evaluates_without_the_term(
     );
     let report = evaluate(&SitDown, "sit_down", eval_settings, &assets, &eval_plan).unwrap();
     assert_eq!(report.end_reasons.values().sum::<usize>(), 2);
+
+    // A recipe's early termination on the clip is a training shaping, not the protocol's:
+    // evaluated with a 5 cm limit, no episode ends as `tracking_lost`.
+    let strict: Vec<String> = SitDown
+        .evaluation_overrides(SceneSet::InDistribution)
+        .into_iter()
+        .chain(["env.reference_max_pelvis_error=0.05".to_string()])
+        .collect();
+    let strict_settings = small(&strict.iter().map(String::as_str).collect::<Vec<_>>());
+    let strict_plan = EvalPlan { episodes: 4, out_dir: stage.path().join("eval_strict"), ..eval_plan };
+    let report = evaluate(&SitDown, "sit_down", strict_settings, &assets, &strict_plan).unwrap();
+    assert_eq!(report.end_reasons.values().sum::<usize>(), 4);
+    assert!(!report.end_reasons.contains_key("tracking_lost"), "{:?}", report.end_reasons);
 }

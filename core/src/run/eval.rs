@@ -209,6 +209,15 @@ pub fn evaluate(
     let policy = InferencePolicy::load(&plan.checkpoint)?;
     std::fs::create_dir_all(&plan.out_dir)?;
     settings.env.num_envs = settings.env.num_envs.min(plan.episodes).max(1);
+    if settings.env.reference_max_pelvis_error > 0.0 {
+        // The protocol ends episodes by the task's terminations and the time limit only; ending
+        // those that stray from a reference clip is a training shaping.
+        tracing::info!(
+            limit = settings.env.reference_max_pelvis_error,
+            "evaluation ignores env.reference_max_pelvis_error"
+        );
+        settings.env.reference_max_pelvis_error = 0.0;
+    }
     let mut per_seed = Vec::new();
     let mut reasons: BTreeMap<String, usize> = BTreeMap::new();
     let (mut steps_total, mut episodes_total) = (0u64, 0usize);
