@@ -173,7 +173,6 @@ impl TaskVecEnv {
             reference: build.motion.clone(),
             tracks_reference,
             offers_reference_actions: false,
-            assist: physhsi_sim::UprightAssist::OFF,
             dt,
         };
         Ok(Self {
@@ -437,8 +436,8 @@ impl VecEnv for TaskVecEnv {
         Err(EnvError::StateUnsupported("simulated task environments cannot restore a saved state".into()))
     }
 
-    /// Sets the upright assist's strength for the next steps from the training's env-step
-    /// count ([`AssistConfig::strength`]).
+    /// Sets the upright assist on every world for the next steps from the training's env-step
+    /// count ([`AssistConfig::strength`]); worlds keep it across episode resets and rebuilds.
     fn set_training_progress(&mut self, env_steps: u64) {
         let assist = &self.shared.cfg.assist;
         if !assist.enabled() {
@@ -450,7 +449,10 @@ impl VecEnv for TaskVecEnv {
             tracing::info!(env_steps, strength = format!("{strength:.2}"), "upright assist");
             self.assist_tenth_logged = Some(tenth);
         }
-        self.shared.assist = assist.gains().scaled(strength);
+        let gains = assist.gains().scaled(strength);
+        for slot in &mut self.slots {
+            slot.world.set_upright_assist(gains);
+        }
     }
 
     fn take_physics_share(&mut self) -> Option<f64> {

@@ -47,9 +47,6 @@ pub struct Shared {
     pub tracks_reference: bool,
     /// The learner asked for reference actions ([`Slot::reference_action`]).
     pub offers_reference_actions: bool,
-    /// The upright spring on every world's pelvis at the current training progress
-    /// ([`super::AssistConfig`]; off unless a learner reported progress).
-    pub assist: physhsi_sim::UprightAssist,
     /// Control step (s).
     pub dt: f32,
 }
@@ -227,7 +224,6 @@ impl Slot {
         };
         self.memory.push_action(action);
         let t_physics = std::time::Instant::now();
-        self.world.set_upright_assist(shared.assist);
         let health = self.world.step(action);
         out.physics_s = t_physics.elapsed().as_secs_f64();
         let t_other = std::time::Instant::now();
