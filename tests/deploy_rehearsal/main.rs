@@ -42,8 +42,9 @@ fn json_file(path: &std::path::Path) -> serde_json::Value {
 }
 
 /// Issue 17's "done when": `physhsi run sit_down --mode deploy` completes a rehearsal episode
-/// against the simulated robot over DDS (this process serves it on a private loopback), and
-/// the deploy log opens with a tick per control period.
+/// against the simulated robot over DDS (this process serves it on a private loopback), with
+/// the perception chain in the loop (rendered frames → AprilTags → the estimator → the
+/// localization the runtime reads), and the deploy log opens with a tick per control period.
 #[test]
 fn deploy_completes_a_rehearsal_episode_over_dds() {
     let _alone = one_at_a_time();
@@ -69,6 +70,11 @@ fn deploy_completes_a_rehearsal_episode_over_dds() {
     assert!(graded > 0.0 && graded <= 3.0 + 0.02, "{report}");
     // The policy ran at 50 Hz for the graded episode, give or take a tick or two of latency.
     assert!((ticks as f64 - 50.0 * graded).abs() <= 3.0, "{ticks} policy ticks for {graded} s: {report}");
+    // Perception in the loop (the default `deploy.perception.source = "camera"`): a frame
+    // every 0.1 s of the episode reached the estimator, and its error was measured.
+    let perception = &ep["rehearsal"]["perception"];
+    assert!(perception["frames"].as_u64().unwrap() as f64 >= 10.0 * graded - 2.0, "{report}");
+    assert!(perception["mean_error_m"].as_f64().is_some_and(|e| e < 0.5), "{report}");
     let served = &report["served"];
     assert_eq!(served["bad_crc"], 0, "{report}");
     assert!(served["commands"].as_u64().unwrap() >= ticks, "{report}");

@@ -48,7 +48,12 @@ fn as_robot(s: &Snapshot) -> (RobotReading, Localization) {
         .objects
         .iter()
         .filter(|o| o.enabled)
-        .map(|o| LocalizedObject { name: o.name.clone(), pose: o.pose, half_extents: o.half_extents })
+        .map(|o| LocalizedObject {
+            name: o.name.clone(),
+            pose: o.pose,
+            half_extents: o.half_extents,
+            estimate: None,
+        })
         .collect();
     (reading, Localization { received: Duration::ZERO, pelvis: Pose::new(s.base.pos, s.base.rot), objects })
 }
@@ -98,4 +103,56 @@ fn the_deploy_input_equals_the_training_input_on_the_same_states() {
         obs = out.obs;
     }
     eprintln!("largest deploy/training difference: {worst:e}");
+}
+
+/// A perception estimate reaches the policy relative to the pelvis as the localization has it:
+/// the same estimate in an odometry frame turned and moved against the IMU's (drift) gives the
+/// same input; and it bypasses the task's training-time mask, which a true pose goes through
+/// (here with the mask's noise on, so the two differ).
+#[test]
+fn an_estimate_reaches_the_policy_relative_to_the_pelvis_whatever_the_odometry_frame() {
+    use physhsi_core::task::EstimateState;
+    let Some(assets) = physhsi_assets::for_test("deploy_input_estimates") else { return };
+    let mut settings = settings();
+    let mut built = build_task(&SitDown, &mut settings, &assets).unwrap();
+    built.env.reset(5).unwrap();
+    let s = built.env.snapshot(0).unwrap();
+    let (r, truth) = as_robot(&s);
+    let estimated = |loc: &Localization| Localization {
+        objects: loc
+            .objects
+            .iter()
+            .map(|o| LocalizedObject { estimate: Some(EstimateState::Fine), ..o.clone() })
+            .collect(),
+        ..loc.clone()
+    };
+    // The odometry frame: the world turned by 0.3 rad about z and shifted.
+    let drift = nalgebra::Isometry3::new(
+        nalgebra::Vector3::new(0.4, -0.2, 0.0),
+        nalgebra::Vector3::new(0.0, 0.0, 0.3),
+    );
+    let moved = |p: &Pose| Pose::from_isometry(&(drift * p.to_isometry()));
+    let mut drifted = estimated(&truth);
+    drifted.pelvis = moved(&drifted.pelvis);
+    for o in &mut drifted.objects {
+        o.pose = moved(&o.pose);
+    }
+    let input_for = |loc: &Localization, noisy_mask: bool| {
+        let mut settings = settings.clone();
+        if noisy_mask {
+            let sets = [parse_set("task.mask.position_noise=0.05").unwrap()];
+            settings = RunSettings::build(&SitDown, Profile::Paper, None, &sets).unwrap();
+        }
+        let mut kit = DeployKit::new(&SitDown, &settings, &assets).unwrap();
+        let mut input = kit.input().unwrap();
+        input.reset();
+        input.observe(&r, Some(loc))
+    };
+    let reference = input_for(&estimated(&truth), true);
+    let worst =
+        reference.iter().zip(input_for(&drifted, true)).map(|(a, b)| (a - b).abs()).fold(0.0, f32::max);
+    assert!(worst < 1e-4, "the odometry frame changed the input by {worst}");
+    let masked = input_for(&truth, true);
+    let differs = reference.iter().zip(&masked).filter(|(a, b)| (*a - *b).abs() > 1e-3).count();
+    assert!(differs > 0, "a true pose went through no mask noise, or the estimate did");
 }

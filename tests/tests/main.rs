@@ -6,6 +6,7 @@ mod amp_object_features;
 mod clip_mirror;
 mod config_optional_keys;
 mod deploy_input;
+mod deploy_perception;
 mod deploy_safety;
 mod env_contract;
 mod onnx_export;

@@ -170,6 +170,9 @@ pub struct ObjectPose {
     pub quaternion: [f32; 4],
     /// Half extents of its box (m).
     pub half_extents: [f32; 3],
+    /// The estimator's state (`coarse`, `fine`, `propagated`), or empty for a pose that is no
+    /// estimate (the simulator's truth).
+    pub estimate: String,
 }
 
 /// The pelvis and the objects in the odometry frame (`physhsi::msg::dds_::Localization_`).

@@ -58,6 +58,7 @@ fn command_and_state_cross_loopback_intact() {
             position: [1.0, 0.0, 0.25],
             quaternion: [0.0, 0.0, 0.0, 1.0],
             half_extents: [0.2, 0.2, 0.25],
+            estimate: "fine".into(),
         }],
     };
     let got = receive(|| controller.take_localization(), || robot.send_localization(loc.clone()).unwrap());

@@ -32,6 +32,92 @@ pub struct DeployConfig {
     pub max_policy_s: f32,
     /// Safety limits.
     pub safety: SafetyConfig,
+    /// Where the simulated robot's localization comes from.
+    pub perception: PerceptionConfig,
+}
+
+/// Where the simulated robot's localization comes from (`[deploy.perception]`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LocalizationSource {
+    /// The simulator's true poses (perfect odometry, objects known exactly), passed through
+    /// the task's training-time perception mask by the runtime.
+    Truth,
+    /// The perception chain in the loop: drifting odometry, head-camera frames rendered with
+    /// the objects' AprilTags, the tag detector and the coarse-to-fine estimator.
+    Camera,
+}
+
+/// The simulated robot's perception (`[deploy.perception]`): what it renders and how its
+/// odometry drifts. The defaults are the localization study's (`physhsi perception study`,
+/// `docs/perception.md`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PerceptionConfig {
+    /// `camera` (the chain in the loop) or `truth`. camera.
+    pub source: LocalizationSource,
+    /// Head-camera frames per second that are detected. 10, the study's rate.
+    pub camera_hz: f32,
+    /// Edge of each tag's black square (m). 0.15, the study's tag.
+    pub tag_size_m: f32,
+    /// Samples per pixel side of the rendered frames. 1: the study's 2 (four samples a pixel)
+    /// made a frame ≈ 4× dearer, and over DDS the camera then starved the simulated robot and
+    /// the runtime of this 2-core machine (BENCHMARKS.md "perception in the loop").
+    pub supersampling: u32,
+    /// Range of the horizontal error of the operator's coarse object position (m). [0.25,
+    /// 0.35]: the paper's measured long-range error is 0.35 m (§VI-B).
+    pub coarse_offset_m: [f32; 2],
+    /// Odometry samples per second. 10, the Mid-360's scan rate.
+    pub odometry_hz: f32,
+    /// Odometry latency (s). 0.03.
+    pub odometry_latency_s: f32,
+    /// Horizontal odometry drift per axis (m/√s). 0.01 (an assumption, `docs/perception.md`).
+    pub odometry_position_walk: f32,
+    /// Yaw drift of the odometry (degrees/√s). 0.1 (an assumption).
+    pub odometry_yaw_walk_deg: f32,
+}
+
+impl Default for PerceptionConfig {
+    fn default() -> Self {
+        Self {
+            source: LocalizationSource::Camera,
+            camera_hz: 10.0,
+            tag_size_m: 0.15,
+            supersampling: 1,
+            coarse_offset_m: [0.25, 0.35],
+            odometry_hz: 10.0,
+            odometry_latency_s: 0.03,
+            odometry_position_walk: 0.01,
+            odometry_yaw_walk_deg: 0.1,
+        }
+    }
+}
+
+impl PerceptionConfig {
+    fn validate(&self) -> anyhow::Result<()> {
+        check_positive([
+            ("deploy.perception.camera_hz", self.camera_hz),
+            ("deploy.perception.tag_size_m", self.tag_size_m),
+            ("deploy.perception.odometry_hz", self.odometry_hz),
+        ])?;
+        check_non_negative([
+            ("deploy.perception.coarse_offset_m", self.coarse_offset_m[0]),
+            ("deploy.perception.odometry_latency_s", self.odometry_latency_s),
+            ("deploy.perception.odometry_position_walk", self.odometry_position_walk),
+            ("deploy.perception.odometry_yaw_walk_deg", self.odometry_yaw_walk_deg),
+        ])?;
+        anyhow::ensure!(
+            (1..=8).contains(&self.supersampling),
+            "deploy.perception.supersampling = {}: expected 1 to 8 samples per pixel side",
+            self.supersampling
+        );
+        anyhow::ensure!(
+            self.coarse_offset_m[1].is_finite() && self.coarse_offset_m[1] >= self.coarse_offset_m[0],
+            "deploy.perception.coarse_offset_m = {:?}: expected [low, high] with 0 <= low <= high",
+            self.coarse_offset_m
+        );
+        Ok(())
+    }
 }
 
 /// Safety triggers (`[deploy.safety]`): any one switches to damping within the tick it is seen.
@@ -76,6 +162,7 @@ impl Default for DeployConfig {
                 perception_timeout_s: 1.0,
                 watchdog_ms: 100.0,
             },
+            perception: PerceptionConfig::default(),
         }
     }
 }
@@ -107,7 +194,7 @@ impl DeployConfig {
             1000.0 / self.control_hz,
             self.control_hz
         );
-        Ok(())
+        self.perception.validate()
     }
 
     /// The control period (s).
@@ -131,5 +218,11 @@ mod tests {
         assert!(c.validate().unwrap_err().to_string().contains("one control period"));
         let c = DeployConfig { soft_start_s: -1.0, ..DeployConfig::default() };
         assert!(c.validate().unwrap_err().to_string().contains("deploy.soft_start_s"));
+        let mut c = DeployConfig::default();
+        c.perception.coarse_offset_m = [0.4, 0.3];
+        assert!(c.validate().unwrap_err().to_string().contains("deploy.perception.coarse_offset_m"));
+        let mut c = DeployConfig::default();
+        c.perception.camera_hz = 0.0;
+        assert!(c.validate().unwrap_err().to_string().contains("deploy.perception.camera_hz"));
     }
 }

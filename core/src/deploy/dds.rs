@@ -11,7 +11,7 @@ use super::robot::{
     CommandSink, Localization, LocalizedObject, MotorCommand, RemoteButtons, RobotLink, RobotReading,
 };
 use super::sim_robot::SimRobot;
-use crate::task::{NUM_JOINTS, Pose};
+use crate::task::{EstimateState, NUM_JOINTS, Pose};
 use nalgebra::{Quaternion, UnitQuaternion};
 use physhsi_math::{Quat, Vec3};
 use physhsi_robot::{
@@ -119,9 +119,18 @@ pub fn localization_from_msg(m: &LocalizationMsg, received: Duration) -> Localiz
                 name: o.name.clone(),
                 pose: Pose::new(Vec3::from(o.position), quat_wxyz(&o.quaternion)),
                 half_extents: Vec3::from(o.half_extents),
+                estimate: estimate_from_name(&o.estimate),
             })
             .collect(),
     }
+}
+
+/// The estimator state a message names; `None` for an empty or unknown name (a pose that is no
+/// estimate).
+fn estimate_from_name(name: &str) -> Option<EstimateState> {
+    [EstimateState::Coarse, EstimateState::Fine, EstimateState::Propagated, EstimateState::Masked]
+        .into_iter()
+        .find(|e| e.name() == name)
 }
 
 /// A localization as a message.
@@ -139,6 +148,7 @@ pub fn msg_from_localization(l: &Localization, stamp_ms: u32) -> LocalizationMsg
                 position: v(&o.pose.pos),
                 quaternion: wxyz(&o.pose.rot),
                 half_extents: v(&o.half_extents),
+                estimate: o.estimate.map_or_else(String::new, |e| e.name().to_string()),
             })
             .collect(),
     }

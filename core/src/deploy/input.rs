@@ -1,18 +1,22 @@
 //! The policy's input on the robot: the robot's state and the localization turned into a
 //! [`Snapshot`] (forward kinematics for the end effectors), and the actor's input built from it
-//! with the same [`PolicyInput`] and task observation as in training, the objects passing
-//! through the task's own masks ([`crate::env::Perceived`]).
+//! with the same [`PolicyInput`] and task observation as in training. An object the
+//! localization reports as a perception estimate (coarse, fine, propagated) reaches the policy as
+//! it is; one reported as a true pose passes through the task's own training-time mask, as in
+//! training; one not reported is masked.
 //!
 //! What differs from training, and why: no proprioception noise is added (the robot's sensors
-//! bring their own), and the pelvis position comes from the localization (the actor reads it
-//! only through the object poses relative to the pelvis).
+//! bring their own), and the pelvis position comes from the localization. The actor reads it
+//! only through the object poses relative to the pelvis, so each object is placed relative to
+//! the IMU-oriented pelvis exactly as the localization has it relative to its own pelvis pose:
+//! an odometry frame whose yaw has drifted from the IMU's changes nothing.
 
 use super::robot::{Localization, RobotReading};
 use crate::env::Perceived;
 use crate::observe::{InputSources, ObsHistory, ObservationConfig, PolicyInput};
 use crate::task::{
-    BaseState, ContactForces, JointVec, KeyLinks, NUM_JOINTS, ObjectSnapshot, Observation, Pose, Snapshot,
-    TaskEnv,
+    BaseState, ContactForces, EstimateState, JointVec, KeyLinks, NUM_JOINTS, ObjectSnapshot, Observation,
+    Pose, Snapshot, TaskEnv,
 };
 use physhsi_math::Vec3;
 use physhsi_sim::{G1Model, Link};
@@ -118,17 +122,19 @@ impl DeployInput {
     }
 
     /// The state as a snapshot: the pelvis at the localization's position (the origin without
-    /// one), oriented by the IMU.
+    /// one), oriented by the IMU, each object placed relative to it as the localization has it
+    /// relative to its own pelvis pose.
     pub fn snapshot(&self, r: &RobotReading, loc: Option<&Localization>) -> Snapshot {
         let pos = loc.map(|l| l.pelvis.pos).unwrap_or_else(Vec3::zeros);
         let base = Pose::new(pos, r.imu_rot);
         let objects = loc
             .map(|l| {
+                let to_base = base.to_isometry() * l.pelvis.to_isometry().inverse();
                 l.objects
                     .iter()
                     .map(|o| ObjectSnapshot {
                         name: o.name.clone(),
-                        pose: o.pose,
+                        pose: Pose::from_isometry(&(to_base * o.pose.to_isometry())),
                         lin_vel: Vec3::zeros(),
                         ang_vel: Vec3::zeros(),
                         half_extents: o.half_extents,
@@ -166,7 +172,10 @@ impl DeployInput {
         self.task.advance(&s);
         s.stage = self.task.stage();
         s.task_state = self.task.task_state();
-        let mut objects = Perceived(self.task.as_mut());
+        let estimates: Vec<(String, EstimateState)> = loc
+            .map(|l| l.objects.iter().filter_map(|o| Some((o.name.clone(), o.estimate?))).collect())
+            .unwrap_or_default();
+        let mut objects = Perceived { task: self.task.as_mut(), estimates: &estimates };
         let mut src = InputSources {
             snapshot: &s,
             stale_feet: self.prev_feet,

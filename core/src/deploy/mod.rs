@@ -6,7 +6,10 @@
 //!   checked every tick, with a [`watchdog`] beside it;
 //! - [`clock`], [`timing`]: the loop's clock and tick statistics;
 //! - [`record`]: the MCAP deploy log;
-//! - [`sim_robot`]: the simulated robot rehearsals run against;
+//! - [`perception_node`]: odometry and camera frames → AprilTags → the coarse-to-fine estimator
+//!   → the localization;
+//! - [`sim_robot`]: the simulated robot rehearsals run against, its odometry and head camera
+//!   simulated by [`sim_sensors`];
 //! - [`config`]: the `deploy` settings section;
 //! - [`foreign`]: how a policy trained elsewhere maps onto our input and action, and
 //!   `onnx_engine` (feature `onnx-engine`): such a policy as ONNX, run by tract.
@@ -18,13 +21,15 @@ pub mod foreign;
 pub mod input;
 #[cfg(feature = "onnx-engine")]
 pub mod onnx_engine;
+pub mod perception_node;
 pub mod record;
 pub mod robot;
 pub mod runtime;
 pub mod safety;
 pub mod sim_robot;
+pub mod sim_sensors;
 pub mod timing;
 pub mod watchdog;
 
-pub use config::{DeployConfig, SafetyConfig};
+pub use config::{DeployConfig, LocalizationSource, PerceptionConfig, SafetyConfig};
 pub use runtime::{ActionMapping, Actor, DeployEpisode, DeployRuntime, Phase};

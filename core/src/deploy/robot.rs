@@ -2,7 +2,7 @@
 //! the pelvis and the scene objects, and motor commands — independent of the transport (DDS to
 //! a G1, or a simulated robot in the same process).
 
-use crate::task::{JointVec, Pose};
+use crate::task::{EstimateState, JointVec, Pose};
 use physhsi_math::{Quat, Vec3};
 pub use physhsi_sim::MotorCommand;
 use std::sync::Arc;
@@ -45,10 +45,14 @@ pub struct LocalizedObject {
     pub pose: Pose,
     /// Half extents of its box (m).
     pub half_extents: Vec3,
+    /// How the pose was obtained: `None` for a pose straight from the world (the simulator's
+    /// truth), which the runtime passes through the task's training-time perception mask; the
+    /// estimator's state for a perception estimate, which the policy gets as it is.
+    pub estimate: Option<EstimateState>,
 }
 
-/// The pelvis and the scene objects in the odometry frame (LiDAR odometry and AprilTags on the
-/// robot; the simulator's truth in rehearsal).
+/// The pelvis and the scene objects in the odometry frame (LiDAR odometry and AprilTags through
+/// the [`super::perception_node::PerceptionNode`], or the simulator's truth).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Localization {
     /// When it was received, on the runtime's clock.

@@ -14,12 +14,15 @@
 //! physics per command (tests, fast rehearsals); `physhsi robot sim` serves it over DDS in real
 //! time.
 
+use super::config::{LocalizationSource, PerceptionConfig};
 use super::robot::{
     CommandSink, Localization, LocalizedObject, MotorCommand, RemoteButtons, RobotLink, RobotReading,
     is_damping,
 };
+use super::sim_sensors::SimSensors;
 use crate::env::{StepMemory, capture, remember};
 use crate::task::{JointVec, NUM_JOINTS, Pose, Snapshot, TaskEnv};
+use physhsi_math::{heading, wrap_angle};
 use physhsi_sim::{DomainRandomization, World};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -43,6 +46,31 @@ pub struct RehearsalEpisode {
     pub reason: String,
     /// Seconds from the gantry's release to the end.
     pub duration_s: f32,
+    /// How well the perception chain localized the objects, when it ran in the loop.
+    pub perception: Option<PerceptionStats>,
+}
+
+/// The perception chain's accuracy over one rehearsal episode: the error of each tracked
+/// object's position relative to the pelvis (what the policy observes), estimate against the
+/// simulator's truth, over the control steps while the policy ran.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PerceptionStats {
+    /// Mean error (m).
+    pub mean_error_m: f32,
+    /// Error at the episode's last control step (m).
+    pub final_error_m: f32,
+    /// Mean error of the object's heading relative to the pelvis's (degrees).
+    pub mean_heading_error_deg: f32,
+    /// Control steps at which an object was missing from the localization (masked, or no
+    /// localization yet).
+    pub missing_steps: u32,
+    /// Camera frames fed to the node since the scene was reset, those rendered (a tag could be
+    /// in view), and the tag detections in them.
+    pub frames: u64,
+    /// See `frames`.
+    pub rendered: u64,
+    /// See `frames`.
+    pub detections: u64,
 }
 
 /// Faults a test injects into what the simulated robot reports.
@@ -92,12 +120,27 @@ pub struct SimRobot {
     results: Vec<RehearsalEpisode>,
     faults: Faults,
     blow_ups: u64,
+    sensors: Option<SimSensors>,
+    tracked: Vec<String>,
+    errors: ErrorSum,
+    perception_failures: u64,
+}
+
+/// Running sums of the localization error over an episode.
+#[derive(Debug, Clone, Copy, Default)]
+struct ErrorSum {
+    sum: f64,
+    heading_sum: f64,
+    n: u32,
+    last: f32,
+    missing: u32,
 }
 
 impl SimRobot {
     /// A simulated robot around `world`, whose scene `task` builds and resets, with episodes of
     /// `episode_steps` control steps; `q_default` and `kp` are the runtime's (to see when it
-    /// holds the default pose).
+    /// holds the default pose); `perception` says where its localization comes from.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         mut world: World,
         mut task: Box<dyn TaskEnv>,
@@ -105,9 +148,15 @@ impl SimRobot {
         q_default: JointVec,
         kp: JointVec,
         episode_steps: u32,
+        perception: &PerceptionConfig,
         seed: u64,
     ) -> anyhow::Result<Self> {
         task.build_scene(&mut world)?;
+        let tracked = task.observed_objects().into_iter().map(|(name, _)| name.to_string()).collect();
+        let sensors = match perception.source {
+            LocalizationSource::Truth => None,
+            LocalizationSource::Camera => Some(SimSensors::new(perception, seed.wrapping_add(1))?),
+        };
         let cfg = world.config().clone();
         let memory = StepMemory::at_reset(&world);
         let mut robot = Self {
@@ -129,6 +178,10 @@ impl SimRobot {
             results: Vec::new(),
             faults: Faults::default(),
             blow_ups: 0,
+            sensors,
+            tracked,
+            errors: ErrorSum::default(),
+            perception_failures: 0,
         };
         robot.reset()?;
         Ok(robot)
@@ -176,7 +229,18 @@ impl SimRobot {
         self.substeps = 0;
         self.episode_time = 0.0;
         self.buttons = RemoteButtons::default();
+        self.errors = ErrorSum::default();
+        if let Some(sensors) = self.sensors.as_mut() {
+            let s = capture(&self.world, &self.memory, 0);
+            sensors.start(&self.world, &s, &self.tracked)?;
+        }
         Ok(())
+    }
+
+    /// Localizations the perception chain failed to produce (each logged; the runtime sees
+    /// no localization then).
+    pub fn perception_failures(&self) -> u64 {
+        self.perception_failures
     }
 
     fn holds_default(&self, cmd: &MotorCommand) -> bool {
@@ -237,6 +301,10 @@ impl SimRobot {
     /// robot limp after one, or on the gantry) resets the scene at once.
     fn step_physics(&mut self, cmd: &MotorCommand, n: usize) -> anyhow::Result<()> {
         if self.world.step_motors(cmd, n).is_ok() {
+            if let Some(sensors) = self.sensors.as_mut() {
+                let s = capture(&self.world, &self.memory, self.steps);
+                sensors.step((self.substep_s * n as f32) as f64, &s)?;
+            }
             return Ok(());
         }
         self.blow_ups += 1;
@@ -267,6 +335,7 @@ impl SimRobot {
         s.stage = self.task.stage();
         s.task_state = self.task.task_state();
         remember(&mut self.memory, &self.world, &s);
+        self.score_localization(&s);
         if let Some(reason) = self.task.termination(&s) {
             self.finish(reason.to_string(), Some(&s));
         } else if self.steps >= self.episode_steps {
@@ -274,10 +343,52 @@ impl SimRobot {
         }
     }
 
+    /// Adds this control step's localization error of every tracked object (relative to the
+    /// pelvis, estimate against truth) to the episode's sums.
+    fn score_localization(&mut self, s: &Snapshot) {
+        let Some(sensors) = self.sensors.as_mut() else { return };
+        let loc = sensors.localization(Duration::ZERO).ok().flatten();
+        for name in &self.tracked {
+            let (Some(truth), Some(est)) = (
+                s.object(name),
+                loc.as_ref().and_then(|l| Some((l, l.objects.iter().find(|o| &o.name == name)?))),
+            ) else {
+                self.errors.missing += 1;
+                continue;
+            };
+            let (l, o) = est;
+            let estimated = l.pelvis.rot.inverse_transform_vector(&(o.pose.pos - l.pelvis.pos));
+            let true_rel = s.base.rot.inverse_transform_vector(&(truth.pose.pos - s.base.pos));
+            let e = (estimated - true_rel).norm();
+            let dyaw = (heading(&o.pose.rot) - heading(&l.pelvis.rot))
+                - (heading(&truth.pose.rot) - heading(&s.base.rot));
+            self.errors.heading_sum += wrap_angle(dyaw).abs().to_degrees() as f64;
+            self.errors.sum += e as f64;
+            self.errors.n += 1;
+            self.errors.last = e;
+        }
+    }
+
+    fn perception_stats(&self) -> Option<PerceptionStats> {
+        let sensors = self.sensors.as_ref()?;
+        let (frames, rendered, detections) = sensors.counts();
+        let e = self.errors;
+        Some(PerceptionStats {
+            mean_error_m: if e.n > 0 { (e.sum / e.n as f64) as f32 } else { f32::NAN },
+            final_error_m: if e.n > 0 { e.last } else { f32::NAN },
+            mean_heading_error_deg: if e.n > 0 { (e.heading_sum / e.n as f64) as f32 } else { f32::NAN },
+            missing_steps: e.missing,
+            frames,
+            rendered,
+            detections,
+        })
+    }
+
     fn finish(&mut self, reason: String, s: Option<&Snapshot>) {
         let success = s.and_then(|s| self.task.success(s));
         tracing::info!(reason = %reason, success = ?success, seconds = self.episode_time, "rehearsal episode ended");
-        self.results.push(RehearsalEpisode { success, reason, duration_s: self.episode_time });
+        let perception = self.perception_stats();
+        self.results.push(RehearsalEpisode { success, reason, duration_s: self.episode_time, perception });
         self.stage = Stage::Ended { damped: 0.0 };
         self.buttons = RemoteButtons { stop: true, start: false };
     }
@@ -319,27 +430,47 @@ impl SimRobot {
         })
     }
 
-    /// Perfect localization (the simulator's truth in the world frame, as odometry would give
-    /// it without drift), received at `received`; `None` while a fault withholds it.
-    pub fn localization(&self, received: Duration) -> Option<Localization> {
+    /// The localization, received at `received`: the perception chain's (`deploy.perception`
+    /// `source = "camera"`), or the simulator's truth in the world frame (as odometry without
+    /// drift would give it); `None` while a fault withholds it, before the first odometry
+    /// sample, or when the chain fails (logged and counted).
+    pub fn localization(&mut self, received: Duration) -> Option<Localization> {
         if self.after(self.faults.localization_stops_after_s) {
             return None;
         }
+        let mut loc = match self.sensors.as_mut() {
+            Some(sensors) => match sensors.localization(received) {
+                Ok(loc) => loc?,
+                Err(e) => {
+                    self.perception_failures += 1;
+                    tracing::error!(error = %e, "the simulated robot's perception chain failed");
+                    return None;
+                }
+            },
+            None => self.true_localization(received),
+        };
+        if self.after(self.faults.nan_localization_after_s) {
+            for o in &mut loc.objects {
+                o.pose.pos.x = f32::NAN;
+            }
+        }
+        Some(loc)
+    }
+
+    fn true_localization(&self, received: Duration) -> Localization {
         let s = self.snapshot();
-        let nan = self.after(self.faults.nan_localization_after_s);
         let objects = s
             .objects
             .iter()
             .filter(|o| o.enabled)
-            .map(|o| {
-                let mut pose = o.pose;
-                if nan {
-                    pose.pos.x = f32::NAN;
-                }
-                LocalizedObject { name: o.name.clone(), pose, half_extents: o.half_extents }
+            .map(|o| LocalizedObject {
+                name: o.name.clone(),
+                pose: o.pose,
+                half_extents: o.half_extents,
+                estimate: None,
             })
             .collect();
-        Some(Localization { received, pelvis: Pose::new(s.base.pos, s.base.rot), objects })
+        Localization { received, pelvis: Pose::new(s.base.pos, s.base.rot), objects }
     }
 }
 
@@ -357,7 +488,7 @@ struct LockStep {
 
 impl LockStepLink {
     /// Connects `robot`, stamping states with `clock`.
-    pub fn new(robot: SimRobot, clock: Arc<dyn super::clock::Clock>) -> Self {
+    pub fn new(mut robot: SimRobot, clock: Arc<dyn super::clock::Clock>) -> Self {
         let now = clock.now();
         let newest = (robot.reading(now), robot.localization(now));
         Self { shared: Arc::new(LockStep { robot: Mutex::new(robot), clock, newest: Mutex::new(newest) }) }

@@ -182,7 +182,7 @@ impl Slot {
     /// The newest actor history frame ([`PolicyInput::write_stacked`]) and the actor's values
     /// written once after the history ([`PolicyInput::write_current`]).
     fn actor_frame(&mut self, s: &Snapshot, shared: &Shared) -> (Vec<f32>, Vec<f32>) {
-        let mut objects = Perceived(self.task.as_mut());
+        let mut objects = Perceived { task: self.task.as_mut(), estimates: &[] };
         let mut src = InputSources {
             snapshot: s,
             stale_feet: Some(self.memory.prev_feet),
@@ -356,17 +356,25 @@ impl Slot {
     }
 }
 
-/// The actor's objects: each through the task's perception mask; an object missing from the
-/// scene is reported masked.
-pub(crate) struct Perceived<'a>(pub(crate) &'a mut dyn TaskEnv);
+/// The actor's objects: an object with a perception estimate (deployment: the localization
+/// named its state) as it is, any other through the task's perception mask; an object missing
+/// from the scene is reported masked.
+pub(crate) struct Perceived<'a> {
+    pub(crate) task: &'a mut dyn TaskEnv,
+    /// Objects whose pose in the snapshot is already an estimate, with its state (none in
+    /// training).
+    pub(crate) estimates: &'a [(String, EstimateState)],
+}
 
 impl ObjectSource for Perceived<'_> {
     fn estimates(&mut self, s: &Snapshot, noise: &mut dyn rand::RngCore) -> Vec<ObjectEstimate> {
         let mut out = Vec::new();
-        for (name, mask) in self.0.observed_objects() {
-            out.push(match s.object(name) {
-                Some(o) => mask.perceive(s, &o.pose, noise),
-                None => estimate_in_base(s, &s.links.torso, EstimateState::Masked, 0.0),
+        for (name, mask) in self.task.observed_objects() {
+            let estimated = self.estimates.iter().find(|(n, _)| n == name).map(|(_, state)| *state);
+            out.push(match (s.object(name), estimated) {
+                (Some(o), Some(state)) => estimate_in_base(s, &o.pose, state, 0.0),
+                (Some(o), None) => mask.perceive(s, &o.pose, noise),
+                (None, _) => estimate_in_base(s, &s.links.torso, EstimateState::Masked, 0.0),
             });
         }
         out

@@ -176,6 +176,7 @@ impl DeployKit {
             self.mapping.q_default,
             self.mapping.kp,
             steps,
+            &self.settings.deploy.perception,
             seed,
         )
     }

@@ -117,6 +117,16 @@ impl Pose {
     pub fn new(pos: Vec3, rot: Quat) -> Self {
         Self { pos, rot }
     }
+
+    /// The same pose as an isometry (the perception crate's pose type).
+    pub fn to_isometry(&self) -> nalgebra::Isometry3<f32> {
+        nalgebra::Isometry3::from_parts(nalgebra::Translation3::from(self.pos), self.rot)
+    }
+
+    /// The pose of an isometry.
+    pub fn from_isometry(iso: &nalgebra::Isometry3<f32>) -> Self {
+        Self { pos: iso.translation.vector, rot: iso.rotation }
+    }
 }
 
 /// World poses of the links that observations and rewards use.

@@ -130,6 +130,11 @@ impl World {
         Ok(&self.object(id)?.spec.name)
     }
 
+    /// Whether an object is a dynamic box (one that can be carried) rather than a fixed one.
+    pub fn object_is_dynamic(&self, id: ObjectId) -> Result<bool> {
+        Ok(self.object(id)?.spec.density.is_some())
+    }
+
     /// Half extents of a box object.
     pub fn object_half_extents(&self, id: ObjectId) -> Result<Vec3> {
         Ok(self.object(id)?.spec.half_extents)

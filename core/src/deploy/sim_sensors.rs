@@ -1,0 +1,304 @@
+//! The simulated robot's onboard sensors for a rehearsal with perception in the loop: drifting
+//! LiDAR odometry of the pelvis and head-camera frames rendered with the scene objects'
+//! AprilTags, fed to a [`PerceptionNode`] as a G1's FAST-LIO and D455 feed it.
+//!
+//! What the camera sees: the ground and every scene object as a grey block. A fixed platform
+//! (a chair's seat, a bed) is drawn down to the ground (its legs and frame), with its tag upright
+//! in the middle of its front face (+x, the side a sitter's legs hang over); a dynamic box
+//! carries its tag on its top face, as the release's box does. The operator's coarse position of
+//! each tracked object is its true centre in the odometry's start frame moved horizontally by
+//! `deploy.perception.coarse_offset_m` in a random direction. Frames are rendered only when a
+//! tracked tag faces the camera and can lie wholly inside the image (otherwise no detection is
+//! possible, and the frame is fed as one without a detection).
+//!
+//! Rendering and detecting a frame takes tens of milliseconds, so it runs on a camera thread,
+//! as on the robot, and never holds up the physics a rehearsal serves in real time. The thread
+//! renders on one core only (its own one-thread pool): on the renderer's default pool, over all
+//! cores, it starved the simulated robot and the runtime of a 2-core machine, and the runtime
+//! saw stale states (BENCHMARKS.md "perception in the loop"). A frame
+//! taken at `t` reaches the node at `t + 1 / camera_hz` of simulated time (the estimator anchors
+//! it at `t` through the odometry). The node waits for the camera thread only if it is later
+//! than that, so the results are the same whatever the threads' speed.
+
+use super::config::PerceptionConfig;
+use super::perception_node::{PerceptionNode, TrackedObject};
+use super::robot::Localization;
+use crate::task::{ObjectSnapshot, Pose, Snapshot};
+use nalgebra::{Isometry3, Vector3};
+use physhsi_math::Vec3;
+use physhsi_perception::camera::{CameraMount, PinholeCamera};
+use physhsi_perception::detect::{DetectorBackend, TagDetection, TagDetector};
+use physhsi_perception::estimator::{GRASP_DISTANCE_PAPER, ObjectMotion};
+use physhsi_perception::tag::TagLayout;
+use physhsi_sensors::odometry::{DriftingOdometry, OdometryNoise};
+use physhsi_sensors::render::{RenderOptions, Renderer};
+use physhsi_sensors::rig::HeadCamera;
+use physhsi_sensors::scene::{Scene, SceneBox, ScenePlane, TagPlacement};
+use physhsi_sim::{ObjectId, World};
+use rand::{Rng, RngCore, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::collections::VecDeque;
+use std::sync::Arc;
+use std::sync::mpsc::{Receiver, Sender};
+use std::time::Duration;
+
+/// Grey level of the background and of the objects' blocks.
+const BACKGROUND: u8 = 200;
+const OBJECT_SHADE: u8 = 90;
+
+/// The simulated odometry and head camera, and the perception node they feed.
+pub struct SimSensors {
+    cfg: PerceptionConfig,
+    head: HeadCamera,
+    camera: CameraThread,
+    rng: ChaCha8Rng,
+    episode: Option<SensorEpisode>,
+}
+
+/// One episode's sensors: the odometry started at the episode's start pose, the scene as
+/// rendered, the frames on their way to the node, and the node with this episode's coarse
+/// positions.
+struct SensorEpisode {
+    odometry: DriftingOdometry,
+    node: PerceptionNode,
+    scene: Arc<Scene>,
+    tags: Vec<(TagLayout, Isometry3<f32>)>,
+    pending: VecDeque<Frame>,
+    t: f64,
+    next_frame: f64,
+    rendered: u64,
+}
+
+/// A frame taken, not yet given to the node.
+struct Frame {
+    stamp: f64,
+    camera_in_base: Pose,
+    /// Whether the camera thread has it (otherwise no tag could be in view).
+    rendered: bool,
+}
+
+/// A frame for the camera thread: the scene, where the camera is, the seed of its image noise.
+struct Job {
+    scene: Arc<Scene>,
+    camera_in_world: Isometry3<f32>,
+    seed: u64,
+}
+
+/// The thread that renders and detects frames, in the order they were sent.
+struct CameraThread {
+    jobs: Option<Sender<Job>>,
+    results: Receiver<anyhow::Result<Vec<TagDetection>>>,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+impl CameraThread {
+    fn spawn(camera: PinholeCamera, tag_size: f32, supersampling: u32) -> anyhow::Result<Self> {
+        let renderer = Renderer::new(camera, RenderOptions { supersampling, ..RenderOptions::default() })?;
+        let mut detector = TagDetector::new(DetectorBackend::Kornia, camera, tag_size)?;
+        let (jobs, inbox) = std::sync::mpsc::channel::<Job>();
+        let (outbox, results) = std::sync::mpsc::channel();
+        let one_core = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .thread_name(|_| "physhsi-sim-camera-render".into())
+            .build()?;
+        let thread = std::thread::Builder::new().name("physhsi-sim-camera".into()).spawn(move || {
+            for job in inbox {
+                let mut rng = ChaCha8Rng::seed_from_u64(job.seed);
+                let detections = one_core
+                    .install(|| {
+                        renderer
+                            .render(&job.scene, &job.camera_in_world, &mut rng)
+                            .and_then(|image| detector.detect(&image))
+                    })
+                    .map_err(anyhow::Error::from);
+                if outbox.send(detections).is_err() {
+                    break;
+                }
+            }
+        })?;
+        Ok(Self { jobs: Some(jobs), results, thread: Some(thread) })
+    }
+
+    fn send(&self, job: Job) -> anyhow::Result<()> {
+        let gone = || anyhow::anyhow!("the simulated robot's camera thread stopped");
+        self.jobs.as_ref().ok_or_else(gone)?.send(job).map_err(|_| gone())
+    }
+
+    /// The detections of the oldest frame sent and not yet received (waits for them).
+    fn receive(&self) -> anyhow::Result<Vec<TagDetection>> {
+        self.results.recv().map_err(|_| anyhow::anyhow!("the simulated robot's camera thread stopped"))?
+    }
+}
+
+impl Drop for CameraThread {
+    fn drop(&mut self) {
+        self.jobs.take();
+        if let Some(thread) = self.thread.take() {
+            let _ = thread.join();
+        }
+    }
+}
+
+impl SimSensors {
+    /// Sensors with `cfg` (the D455 on the paper's bracket), their noise from `seed`.
+    pub fn new(cfg: &PerceptionConfig, seed: u64) -> anyhow::Result<Self> {
+        let camera = PinholeCamera::d455();
+        Ok(Self {
+            cfg: cfg.clone(),
+            head: HeadCamera { model: camera, mount: CameraMount::paper() },
+            camera: CameraThread::spawn(camera, cfg.tag_size_m, cfg.supersampling)?,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            episode: None,
+        })
+    }
+
+    /// Starts an episode at the state `s` of `world`: the odometry's start frame is the pelvis
+    /// now, and the objects named `tracked` get tags and coarse positions.
+    pub fn start(&mut self, world: &World, s: &Snapshot, tracked: &[String]) -> anyhow::Result<()> {
+        // The last episode's frames still on the camera thread are dropped.
+        if let Some(ep) = self.episode.take() {
+            for _ in ep.pending.iter().filter(|f| f.rendered) {
+                self.camera.receive()?;
+            }
+        }
+        let start = Pose::new(s.base.pos, s.base.rot).to_isometry();
+        let mut boxes = Vec::new();
+        let mut objects = Vec::new();
+        for (k, o) in s.objects.iter().enumerate().filter(|(_, o)| o.enabled) {
+            let dynamic = world.object_is_dynamic(ObjectId(k))?;
+            let (block, tag_in_block) = appearance(o, dynamic);
+            let mut scene_box =
+                SceneBox { pose: block.0, half_extents: block.1, shade: OBJECT_SHADE, tags: vec![] };
+            if tracked.contains(&o.name) {
+                let tag = TagLayout::new(objects.len() as u32 + 1, self.cfg.tag_size_m)?;
+                scene_box.tags.push(TagPlacement { tag, tag_in_box: tag_in_block });
+                let object = o.pose.to_isometry();
+                let offset = self.coarse_offset();
+                objects.push(TrackedObject {
+                    name: o.name.clone(),
+                    half_extents: o.half_extents,
+                    tag_id: tag.id,
+                    tag_in_object: Pose::from_isometry(&(object.inverse() * block.0 * tag_in_block)),
+                    motion: if dynamic { ObjectMotion::Dynamic } else { ObjectMotion::Static },
+                    coarse_in_start: start
+                        .inverse_transform_point(&(object.translation.vector + offset).into())
+                        .coords,
+                });
+            }
+            boxes.push(scene_box);
+        }
+        let scene =
+            Scene { background: BACKGROUND, planes: vec![ScenePlane::ground()], boxes }.validated()?;
+        let tags = scene.boxes.iter().flat_map(|b| b.tag_poses().collect::<Vec<_>>()).collect();
+        let node = PerceptionNode::new(GRASP_DISTANCE_PAPER, objects, 0.0)?;
+        let noise = OdometryNoise {
+            rate_hz: self.cfg.odometry_hz as f64,
+            latency_s: self.cfg.odometry_latency_s as f64,
+            position_walk: self.cfg.odometry_position_walk,
+            vertical_walk: 0.5 * self.cfg.odometry_position_walk,
+            yaw_walk: self.cfg.odometry_yaw_walk_deg.to_radians(),
+        };
+        let odometry = DriftingOdometry::new(noise, &start, 0.0, ChaCha8Rng::from_rng(&mut self.rng))?;
+        self.episode = Some(SensorEpisode {
+            odometry,
+            node,
+            scene: Arc::new(scene),
+            tags,
+            pending: VecDeque::new(),
+            t: 0.0,
+            next_frame: 0.0,
+            rendered: 0,
+        });
+        Ok(())
+    }
+
+    fn coarse_offset(&mut self) -> Vec3 {
+        let [lo, hi] = self.cfg.coarse_offset_m;
+        let length = if hi > lo { self.rng.random_range(lo..hi) } else { lo };
+        let direction = self.rng.random_range(0.0..std::f32::consts::TAU);
+        Vec3::new(direction.cos(), direction.sin(), 0.0) * length
+    }
+
+    /// Advances the sensors by `dt` seconds to the state `s`: odometry, the frames whose
+    /// processing time is over to the node, and a camera frame when one is due. A non-finite
+    /// state (a blow-up the simulated robot is about to reset) is skipped.
+    pub fn step(&mut self, dt: f64, s: &Snapshot) -> anyhow::Result<()> {
+        let Some(ep) = self.episode.as_mut() else { return Ok(()) };
+        let base = Pose::new(s.base.pos, s.base.rot).to_isometry();
+        if !(base.translation.vector.iter().all(|v| v.is_finite())
+            && s.links.torso.pos.iter().all(|v| v.is_finite()))
+        {
+            return Ok(());
+        }
+        ep.t += dt;
+        for sample in ep.odometry.step(ep.t, &base)? {
+            ep.node.push_odometry(sample)?;
+        }
+        let period = 1.0 / self.cfg.camera_hz as f64;
+        while ep.pending.front().is_some_and(|f| f.stamp + period <= ep.t + 1e-9) {
+            let frame = ep.pending.pop_front().expect("checked above");
+            let detections = if frame.rendered { self.camera.receive()? } else { Vec::new() };
+            ep.node.push_frame(frame.stamp, &frame.camera_in_base, &detections)?;
+        }
+        if ep.t + 1e-9 < ep.next_frame {
+            return Ok(());
+        }
+        ep.next_frame += period;
+        let torso_in_base = base.inverse() * s.links.torso.to_isometry();
+        let camera_in_base = self.head.camera_in_base(&torso_in_base);
+        let camera_in_world = base * camera_in_base;
+        let rendered = ep.tags.iter().any(|(tag, at)| {
+            faces(at, &camera_in_world) && self.head.frames_whole_tag(&camera_in_world, tag, at)
+        });
+        if rendered {
+            ep.rendered += 1;
+            self.camera.send(Job { scene: ep.scene.clone(), camera_in_world, seed: self.rng.next_u64() })?;
+        }
+        ep.pending.push_back(Frame {
+            stamp: ep.t,
+            camera_in_base: Pose::from_isometry(&camera_in_base),
+            rendered,
+        });
+        Ok(())
+    }
+
+    /// The node's localization now, stamped as received at `received`; `None` before the
+    /// first odometry sample of the episode.
+    pub fn localization(&mut self, received: Duration) -> anyhow::Result<Option<Localization>> {
+        match self.episode.as_mut() {
+            Some(ep) => ep.node.localization(ep.t, received),
+            None => Ok(None),
+        }
+    }
+
+    /// This episode's camera frames, the frames rendered (a tag could be in view) and the
+    /// detections of tracked objects.
+    pub fn counts(&self) -> (u64, u64, u64) {
+        self.episode.as_ref().map_or((0, 0, 0), |ep| {
+            let (frames, detections) = ep.node.counts();
+            (frames, ep.rendered, detections)
+        })
+    }
+}
+
+/// Whether the printed side of a tag at `tag` (its z axis is the face's outward normal) faces a
+/// camera at `camera`.
+fn faces(tag: &Isometry3<f32>, camera: &Isometry3<f32>) -> bool {
+    let normal = tag.rotation * Vector3::z();
+    (camera.translation.vector - tag.translation.vector).dot(&normal) > 0.0
+}
+
+/// An object's block as the camera sees it (pose and half extents) and its tag's place on the
+/// block: a fixed platform reaches down to the ground and shows its tag on its front face, a
+/// dynamic box is itself and shows its tag on top.
+fn appearance(o: &ObjectSnapshot, dynamic: bool) -> ((Isometry3<f32>, Vector3<f32>), Isometry3<f32>) {
+    let pose = o.pose.to_isometry();
+    if dynamic {
+        return ((pose, o.half_extents), SceneBox::top_face_tag(&o.half_extents));
+    }
+    let top = o.pose.pos.z + o.half_extents.z;
+    let half = Vector3::new(o.half_extents.x, o.half_extents.y, 0.5 * top.max(2.0 * o.half_extents.z));
+    let centre = Vec3::new(o.pose.pos.x, o.pose.pos.y, top - half.z);
+    let block = Isometry3::from_parts(nalgebra::Translation3::from(centre), pose.rotation);
+    ((block, half), SceneBox::front_face_tag(&half))
+}

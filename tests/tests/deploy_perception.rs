@@ -1,0 +1,107 @@
+//! Issue 17 item 3: the simulated robot's perception in the loop. A G1 held at its start pose
+//! with a chair ahead: drifting odometry and rendered head-camera frames go through the tag
+//! detector and the coarse-to-fine estimator, and the localization the runtime reads places the
+//! chair relative to the pelvis within centimetres once its tag is in view, and where the
+//! operator's coarse position put it (0.25–0.35 m off) while it is not.
+
+use physhsi_core::deploy::PerceptionConfig;
+use physhsi_core::deploy::robot::Localization;
+use physhsi_core::deploy::sim_sensors::SimSensors;
+use physhsi_core::env::{StepMemory, capture};
+use physhsi_core::task::{EstimateState, Snapshot};
+use physhsi_math::{Quat, Vec3, heading};
+use physhsi_sim::{G1Model, ModelOptions, SimConfig, World};
+use std::time::Duration;
+
+/// A world with the robot at its default standing pose at the origin facing +x, held there,
+/// and a chair seat 0.45 m high whose centre is `distance` m ahead, turned by `yaw`.
+fn scene(model: &std::sync::Arc<G1Model>, distance: f32, yaw: f32) -> (World, Snapshot) {
+    let mut world = World::new(model.clone(), &SimConfig::default()).unwrap();
+    world
+        .add_static_box("chair", Vec3::new(0.2, 0.2, 0.01), Vec3::new(distance, 0.0, 0.44), yaw_quat(yaw))
+        .unwrap();
+    world.reset_to_default();
+    world.set_root_fixed(true);
+    let s = capture(&world, &StepMemory::at_reset(&world), 0);
+    (world, s)
+}
+
+fn yaw_quat(yaw: f32) -> Quat {
+    Quat::from_axis_angle(&nalgebra::Vector3::z_axis(), yaw)
+}
+
+/// The localization after `seconds` of the sensors at 50 Hz on the held robot.
+fn localize(world: &World, s: &Snapshot, seconds: f32, seed: u64) -> (Localization, (u64, u64, u64)) {
+    let mut sensors = SimSensors::new(&PerceptionConfig::default(), seed).unwrap();
+    sensors.start(world, s, &["chair".to_string()]).unwrap();
+    for _ in 0..(seconds * 50.0).round() as usize {
+        sensors.step(0.02, s).unwrap();
+    }
+    (sensors.localization(Duration::ZERO).unwrap().expect("odometry has arrived"), sensors.counts())
+}
+
+/// The chair's estimated position and heading relative to the pelvis, against the truth.
+fn errors(loc: &Localization, s: &Snapshot) -> (EstimateState, f32, f32) {
+    let chair = loc.objects.iter().find(|o| o.name == "chair").expect("the chair is localized");
+    let truth = s.object("chair").unwrap();
+    let estimated = loc.pelvis.rot.inverse_transform_vector(&(chair.pose.pos - loc.pelvis.pos));
+    let true_rel = s.base.rot.inverse_transform_vector(&(truth.pose.pos - s.base.pos));
+    let yaw_est = heading(&chair.pose.rot) - heading(&loc.pelvis.rot);
+    let yaw_true = heading(&truth.pose.rot) - heading(&s.base.rot);
+    let dyaw =
+        (yaw_est - yaw_true + std::f32::consts::PI).rem_euclid(std::f32::consts::TAU) - std::f32::consts::PI;
+    (chair.estimate.expect("a perception estimate"), (estimated - true_rel).norm(), dyaw.abs())
+}
+
+#[test]
+fn a_chair_whose_tag_faces_the_camera_is_localized_within_centimetres() {
+    let Some(assets) = physhsi_assets::for_test("deploy_perception") else { return };
+    let model = G1Model::load(&assets, &ModelOptions::default()).unwrap();
+    // Facing the robot: the seat's front face (+x of the chair) points back at the origin.
+    let (world, s) = scene(&model, 1.2, std::f32::consts::PI);
+    let (loc, (frames, rendered, detections)) = localize(&world, &s, 1.5, 3);
+    let (state, position, yaw) = errors(&loc, &s);
+    println!(
+        "facing: {state:?}, error {position:.4} m, {:.2}°, frames {frames}, rendered {rendered}, detections {detections}",
+        yaw.to_degrees()
+    );
+    assert_eq!(state, EstimateState::Fine);
+    assert!(detections >= frames - 1 && frames >= 13, "{frames} frames, {detections} detections");
+    assert!(position < 0.03, "fine position error {position} m");
+    assert!(yaw < 3f32.to_radians(), "fine heading error {}°", yaw.to_degrees());
+    // One seed fixes the noise of the odometry, the coarse offset and the images.
+    assert_eq!(localize(&world, &s, 1.5, 3).0, loc);
+}
+
+#[test]
+fn a_chair_whose_tag_faces_away_stays_at_the_operators_coarse_position() {
+    let Some(assets) = physhsi_assets::for_test("deploy_perception") else { return };
+    let model = G1Model::load(&assets, &ModelOptions::default()).unwrap();
+    let (world, s) = scene(&model, 1.2, 0.0);
+    let (loc, (frames, rendered, detections)) = localize(&world, &s, 1.5, 3);
+    let (state, position, _) = errors(&loc, &s);
+    println!("facing away: {state:?}, error {position:.4} m, frames {frames}, rendered {rendered}");
+    assert_eq!(state, EstimateState::Coarse);
+    assert_eq!((rendered, detections), (0, 0), "a tag facing away is never rendered");
+    // The coarse offset is 0.25–0.35 m; 1.5 s of odometry drift adds about a centimetre.
+    assert!((0.22..0.38).contains(&position), "coarse position error {position} m");
+    // The coarse estimate carries no orientation: the identity of the odometry's start frame.
+    let chair = loc.objects.iter().find(|o| o.name == "chair").unwrap();
+    assert!(heading(&chair.pose.rot).abs() < 0.05, "{:?}", chair.pose.rot);
+}
+
+/// The seat-front tag (0.22 m high) is below the head camera's view (40° down) within about
+/// 0.8 m: such a chair is never rendered with its tag in the image and stays at the coarse
+/// position, though it faces the robot (BENCHMARKS.md "perception in the loop": half the
+/// in-distribution chairs start that close).
+#[test]
+fn a_chair_too_close_for_its_tag_to_be_in_view_stays_coarse() {
+    let Some(assets) = physhsi_assets::for_test("deploy_perception") else { return };
+    let model = G1Model::load(&assets, &ModelOptions::default()).unwrap();
+    let (world, s) = scene(&model, 0.5, std::f32::consts::PI);
+    let (loc, (_, rendered, detections)) = localize(&world, &s, 1.5, 3);
+    assert_eq!((rendered, detections), (0, 0));
+    assert_eq!(errors(&loc, &s).0, EstimateState::Coarse);
+    let (world, s) = scene(&model, 0.9, std::f32::consts::PI);
+    assert_eq!(errors(&localize(&world, &s, 1.5, 3).0, &s).0, EstimateState::Fine);
+}
