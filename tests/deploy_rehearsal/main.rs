@@ -75,6 +75,7 @@ fn deploy_completes_a_rehearsal_episode_over_dds() {
     let perception = &ep["rehearsal"]["perception"];
     assert!(perception["frames"].as_u64().unwrap() as f64 >= 10.0 * graded - 2.0, "{report}");
     assert!(perception["mean_error_m"].as_f64().is_some_and(|e| e < 0.5), "{report}");
+    assert_eq!(report["simulator"]["perception_failures"], 0, "{report}");
     let served = &report["served"];
     assert_eq!(served["bad_crc"], 0, "{report}");
     assert!(served["commands"].as_u64().unwrap() >= ticks, "{report}");

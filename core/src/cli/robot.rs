@@ -3,7 +3,7 @@
 
 use super::run_task::ConfigSource;
 use crate::deploy::dds::serve;
-use crate::run::deploy::DeployKit;
+use crate::run::deploy::{DeployKit, SimulatorCounters};
 use crate::task::{SceneSet, find_task};
 use clap::{Args, Subcommand};
 use physhsi_assets::Assets;
@@ -67,12 +67,16 @@ pub fn run(cmd: RobotCommand) -> anyhow::Result<()> {
         serve(robot.clone(), &cfg, Duration::from_secs_f32(args.wait), &AtomicBool::new(false), |r| {
             r.results().len() >= episodes && r.stop_acknowledged()
         })?;
-    let results = robot
-        .lock()
-        .map_err(|_| anyhow::anyhow!("the simulated robot's lock is poisoned"))?
-        .results()
-        .to_vec();
-    let report = serde_json::json!({ "task": args.source.task, "episodes": results, "served": stats });
+    let (results, simulator) = {
+        let r = robot.lock().map_err(|_| anyhow::anyhow!("the simulated robot's lock is poisoned"))?;
+        (r.results().to_vec(), SimulatorCounters::of(&r))
+    };
+    let report = serde_json::json!({
+        "task": args.source.task,
+        "episodes": results,
+        "served": stats,
+        "simulator": simulator,
+    });
     let text = serde_json::to_string_pretty(&report)?;
     if let Some(path) = &args.report {
         physhsi_files::write_atomic(path, text.as_bytes())?;

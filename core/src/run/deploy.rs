@@ -262,10 +262,28 @@ pub struct DeployReport {
     pub timing: TickStats,
     /// The served simulated robot's counters (rehearsal only).
     pub served: Option<ServeStats>,
+    /// The simulated robot's own failures (rehearsals, lock-step or over DDS).
+    pub simulator: Option<SimulatorCounters>,
     /// States the runtime dropped for a wrong CRC (over DDS).
     pub states_bad_crc: Option<u64>,
     /// The deploy log.
     pub log: String,
+}
+
+/// What went wrong inside the simulated robot over a run (each also logged).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct SimulatorCounters {
+    /// Physics blow-ups (each ended its episode or reset the scene).
+    pub blow_ups: u64,
+    /// Localizations the perception chain failed to produce.
+    pub perception_failures: u64,
+}
+
+impl SimulatorCounters {
+    /// The counters of `robot` so far.
+    pub fn of(robot: &SimRobot) -> Self {
+        Self { blow_ups: robot.blow_ups(), perception_failures: robot.perception_failures() }
+    }
 }
 
 /// Seconds to wait for the other side's DDS endpoints.
@@ -293,6 +311,7 @@ pub fn deploy(
     let mut timer = TickTimer::default();
     let mut rows: Vec<DeployEpisodeRow> = Vec::new();
     let mut served = None;
+    let mut simulator = None;
     let mut states_bad_crc = None;
     let clock: Arc<dyn Clock> = match plan.robot {
         RobotChoice::LockStep => Arc::new(SteppedClock::default()),
@@ -338,6 +357,7 @@ pub fn deploy(
             let count = || shared.with_robot(|r| r.results().len());
             let grade = |k: usize| shared.with_robot(|r| r.results().get(k).cloned());
             run(&mut link, &mut log, Some(&count), &grade)?;
+            simulator = Some(shared.with_robot(|r| SimulatorCounters::of(r))?);
         }
         RobotChoice::Rehearsal(cfg) => {
             let robot = Arc::new(Mutex::new(kit.sim_robot(seed)?));
@@ -361,6 +381,7 @@ pub fn deploy(
                 server.join().map_err(|_| anyhow::anyhow!("the simulated robot's thread panicked"))??;
             result?;
             served = Some(stats);
+            simulator = Some(SimulatorCounters::of(&*lock()?));
         }
     }
     log.finish()?;
@@ -375,6 +396,7 @@ pub fn deploy(
         episodes,
         timing: timer.stats(),
         served,
+        simulator,
         states_bad_crc,
         log: log_path.display().to_string(),
     };
