@@ -63,6 +63,11 @@ impl EstimateState {
             Self::Masked => "masked",
         }
     }
+
+    /// The state [`Self::name`] gives `name`, if any.
+    pub fn from_name(name: &str) -> Option<Self> {
+        [Self::Coarse, Self::Fine, Self::Propagated, Self::Masked].into_iter().find(|e| e.name() == name)
+    }
 }
 
 /// The estimator's output, consumed by the tasks' `Mask` in deployment.

@@ -210,3 +210,15 @@ fn bad_inputs_give_clear_errors() {
     let bad = EstimatorConfig { grasp_distance: -0.1, ..cfg };
     assert!(CoarseToFineEstimator::new(bad, Vector3::zeros(), 0.0).is_err());
 }
+
+#[test]
+fn state_names_parse_back_and_nothing_else_does() {
+    use physhsi_perception::estimator::EstimateState;
+    for state in
+        [EstimateState::Coarse, EstimateState::Fine, EstimateState::Propagated, EstimateState::Masked]
+    {
+        assert_eq!(EstimateState::from_name(state.name()), Some(state));
+    }
+    assert_eq!(EstimateState::from_name(""), None);
+    assert_eq!(EstimateState::from_name("Fine"), None);
+}

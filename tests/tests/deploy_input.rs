@@ -137,22 +137,24 @@ fn an_estimate_reaches_the_policy_relative_to_the_pelvis_whatever_the_odometry_f
     for o in &mut drifted.objects {
         o.pose = moved(&o.pose);
     }
-    let input_for = |loc: &Localization, noisy_mask: bool| {
-        let mut settings = settings.clone();
-        if noisy_mask {
-            let sets = [parse_set("task.mask.position_noise=0.05").unwrap()];
-            settings = RunSettings::build(&SitDown, Profile::Paper, None, &sets).unwrap();
-        }
-        let mut kit = DeployKit::new(&SitDown, &settings, &assets).unwrap();
+    // The mask's noise on: a true pose going through it changes the input.
+    let noisy_mask = RunSettings::build(
+        &SitDown,
+        Profile::Paper,
+        None,
+        &[parse_set("task.mask.position_noise=0.05").unwrap()],
+    )
+    .unwrap();
+    let input_for = |loc: &Localization| {
+        let mut kit = DeployKit::new(&SitDown, &noisy_mask, &assets).unwrap();
         let mut input = kit.input().unwrap();
         input.reset();
         input.observe(&r, Some(loc))
     };
-    let reference = input_for(&estimated(&truth), true);
-    let worst =
-        reference.iter().zip(input_for(&drifted, true)).map(|(a, b)| (a - b).abs()).fold(0.0, f32::max);
+    let reference = input_for(&estimated(&truth));
+    let worst = reference.iter().zip(input_for(&drifted)).map(|(a, b)| (a - b).abs()).fold(0.0, f32::max);
     assert!(worst < 1e-4, "the odometry frame changed the input by {worst}");
-    let masked = input_for(&truth, true);
+    let masked = input_for(&truth);
     let differs = reference.iter().zip(&masked).filter(|(a, b)| (*a - *b).abs() > 1e-3).count();
     assert!(differs > 0, "a true pose went through no mask noise, or the estimate did");
 }

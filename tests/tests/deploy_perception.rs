@@ -8,10 +8,15 @@ use physhsi_core::deploy::PerceptionConfig;
 use physhsi_core::deploy::robot::Localization;
 use physhsi_core::deploy::sim_sensors::SimSensors;
 use physhsi_core::env::{StepMemory, capture};
-use physhsi_core::task::{EstimateState, Snapshot};
+use physhsi_core::task::{EstimateState, Pose, Snapshot};
 use physhsi_math::{Quat, Vec3, heading};
 use physhsi_sim::{G1Model, ModelOptions, SimConfig, World};
 use std::time::Duration;
+
+fn model() -> Option<std::sync::Arc<G1Model>> {
+    let assets = physhsi_assets::for_test("deploy_perception")?;
+    Some(G1Model::load(&assets, &ModelOptions::default()).unwrap())
+}
 
 /// A world with the robot at its default standing pose at the origin facing +x, held there,
 /// and a chair seat 0.45 m high whose centre is `distance` m ahead, turned by `yaw`.
@@ -35,7 +40,7 @@ fn localize(world: &World, s: &Snapshot, seconds: f32, seed: u64) -> (Localizati
     let mut sensors = SimSensors::new(&PerceptionConfig::default(), seed).unwrap();
     sensors.start(world, s, &["chair".to_string()]).unwrap();
     for _ in 0..(seconds * 50.0).round() as usize {
-        sensors.step(0.02, s).unwrap();
+        sensors.step(0.02, &Pose::new(s.base.pos, s.base.rot), &s.links.torso).unwrap();
     }
     (sensors.localization(Duration::ZERO).unwrap().expect("odometry has arrived"), sensors.counts())
 }
@@ -55,8 +60,7 @@ fn errors(loc: &Localization, s: &Snapshot) -> (EstimateState, f32, f32) {
 
 #[test]
 fn a_chair_whose_tag_faces_the_camera_is_localized_within_centimetres() {
-    let Some(assets) = physhsi_assets::for_test("deploy_perception") else { return };
-    let model = G1Model::load(&assets, &ModelOptions::default()).unwrap();
+    let Some(model) = model() else { return };
     // Facing the robot: the seat's front face (+x of the chair) points back at the origin.
     let (world, s) = scene(&model, 1.2, std::f32::consts::PI);
     let (loc, (frames, rendered, detections)) = localize(&world, &s, 1.5, 3);
@@ -75,8 +79,7 @@ fn a_chair_whose_tag_faces_the_camera_is_localized_within_centimetres() {
 
 #[test]
 fn a_chair_whose_tag_faces_away_stays_at_the_operators_coarse_position() {
-    let Some(assets) = physhsi_assets::for_test("deploy_perception") else { return };
-    let model = G1Model::load(&assets, &ModelOptions::default()).unwrap();
+    let Some(model) = model() else { return };
     let (world, s) = scene(&model, 1.2, 0.0);
     let (loc, (frames, rendered, detections)) = localize(&world, &s, 1.5, 3);
     let (state, position, _) = errors(&loc, &s);
@@ -96,8 +99,7 @@ fn a_chair_whose_tag_faces_away_stays_at_the_operators_coarse_position() {
 /// in-distribution chairs start that close).
 #[test]
 fn a_chair_too_close_for_its_tag_to_be_in_view_stays_coarse() {
-    let Some(assets) = physhsi_assets::for_test("deploy_perception") else { return };
-    let model = G1Model::load(&assets, &ModelOptions::default()).unwrap();
+    let Some(model) = model() else { return };
     let (world, s) = scene(&model, 0.5, std::f32::consts::PI);
     let (loc, (_, rendered, detections)) = localize(&world, &s, 1.5, 3);
     assert_eq!((rendered, detections), (0, 0));

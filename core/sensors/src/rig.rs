@@ -31,14 +31,17 @@ impl HeadCamera {
         self.mount.camera_in_base(torso_in_base)
     }
 
-    /// Whether every corner of a tag (world pose `tag_in_world`) projects inside the image of a
-    /// camera at `camera_in_world`, at least 5 cm in front of it. A frame for which this is false
-    /// cannot contain a complete tag, so it need not be rendered to know that it yields no
-    /// detection.
+    /// Whether a tag (world pose `tag_in_world`, its z axis the outward normal of its printed
+    /// side) faces a camera at `camera_in_world` and every corner projects inside the image, at
+    /// least 5 cm in front of the camera. A frame for which this is false cannot contain a
+    /// complete tag, so it need not be rendered to know that it yields no detection.
     pub fn frames_whole_tag(&self, camera_in_world: &Pose, tag: &TagLayout, tag_in_world: &Pose) -> bool {
-        tag.corners_in(tag_in_world).iter().all(|c| {
-            let p = camera_in_world.inverse_transform_point(c);
-            p.z > 0.05 && self.model.project(&p).is_some_and(|px| self.model.contains(&px))
-        })
+        let normal = tag_in_world.rotation * nalgebra::Vector3::z();
+        let faces = (camera_in_world.translation.vector - tag_in_world.translation.vector).dot(&normal) > 0.0;
+        faces
+            && tag.corners_in(tag_in_world).iter().all(|c| {
+                let p = camera_in_world.inverse_transform_point(c);
+                p.z > 0.05 && self.model.project(&p).is_some_and(|px| self.model.contains(&px))
+            })
     }
 }

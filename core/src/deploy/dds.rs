@@ -119,18 +119,10 @@ pub fn localization_from_msg(m: &LocalizationMsg, received: Duration) -> Localiz
                 name: o.name.clone(),
                 pose: Pose::new(Vec3::from(o.position), quat_wxyz(&o.quaternion)),
                 half_extents: Vec3::from(o.half_extents),
-                estimate: estimate_from_name(&o.estimate),
+                estimate: EstimateState::from_name(&o.estimate),
             })
             .collect(),
     }
-}
-
-/// The estimator state a message names; `None` for an empty or unknown name (a pose that is no
-/// estimate).
-fn estimate_from_name(name: &str) -> Option<EstimateState> {
-    [EstimateState::Coarse, EstimateState::Fine, EstimateState::Propagated, EstimateState::Masked]
-        .into_iter()
-        .find(|e| e.name() == name)
 }
 
 /// A localization as a message.

@@ -23,7 +23,7 @@ use super::sim_sensors::SimSensors;
 use crate::env::{StepMemory, capture, remember};
 use crate::task::{JointVec, NUM_JOINTS, Pose, Snapshot, TaskEnv};
 use physhsi_math::{heading, wrap_angle};
-use physhsi_sim::{DomainRandomization, World};
+use physhsi_sim::{DomainRandomization, Link, World};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
@@ -302,8 +302,11 @@ impl SimRobot {
     fn step_physics(&mut self, cmd: &MotorCommand, n: usize) -> anyhow::Result<()> {
         if self.world.step_motors(cmd, n).is_ok() {
             if let Some(sensors) = self.sensors.as_mut() {
-                let s = capture(&self.world, &self.memory, self.steps);
-                sensors.step((self.substep_s * n as f32) as f64, &s)?;
+                let pose = |link| {
+                    let (pos, rot) = self.world.link_pose(link);
+                    Pose::new(pos, rot)
+                };
+                sensors.step((self.substep_s * n as f32) as f64, &pose(Link::Pelvis), &pose(Link::Torso))?;
             }
             return Ok(());
         }

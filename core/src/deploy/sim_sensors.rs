@@ -13,12 +13,12 @@
 //!
 //! Rendering and detecting a frame takes tens of milliseconds, so it runs on a camera thread,
 //! as on the robot, and never holds up the physics a rehearsal serves in real time. The thread
-//! renders on one core only (its own one-thread pool): on the renderer's default pool, over all
-//! cores, it starved the simulated robot and the runtime of a 2-core machine, and the runtime
-//! saw stale states (BENCHMARKS.md "perception in the loop"). A frame
-//! taken at `t` reaches the node at `t + 1 / camera_hz` of simulated time (the estimator anchors
-//! it at `t` through the odometry). The node waits for the camera thread only if it is later
-//! than that, so the results are the same whatever the threads' speed.
+//! renders and detects on one core only (the one worker of its own rayon pool): on the default
+//! pool, over all cores, it starved the simulated robot and the runtime of a 2-core machine, and
+//! the runtime saw stale states (BENCHMARKS.md "perception in the loop"). A frame taken at `t`
+//! reaches the node at `t + 1 / camera_hz` of simulated time (the estimator anchors it at `t`
+//! through the odometry). The node waits for the camera thread only if it is later than that,
+//! so the results are the same whatever the threads' speed.
 
 use super::config::PerceptionConfig;
 use super::perception_node::{PerceptionNode, TrackedObject};
@@ -84,58 +84,65 @@ struct Job {
     seed: u64,
 }
 
-/// The thread that renders and detects frames, in the order they were sent.
+/// The thread that renders and detects frames, in the order they were sent: the one worker of
+/// its own rayon pool, so the renderer's and the detector's parallel loops stay on that core.
 struct CameraThread {
-    jobs: Option<Sender<Job>>,
+    jobs: Sender<Job>,
     results: Receiver<anyhow::Result<Vec<TagDetection>>>,
-    thread: Option<std::thread::JoinHandle<()>>,
+    /// Kept alive for the worker; dropped after `jobs`, whose end stops the worker's loop.
+    _pool: rayon::ThreadPool,
 }
 
 impl CameraThread {
+    /// Starts the thread; the renderer and the detector are made on it (they never cross
+    /// threads), and an error making them is returned here.
     fn spawn(camera: PinholeCamera, tag_size: f32, supersampling: u32) -> anyhow::Result<Self> {
-        let renderer = Renderer::new(camera, RenderOptions { supersampling, ..RenderOptions::default() })?;
-        let mut detector = TagDetector::new(DetectorBackend::Kornia, camera, tag_size)?;
         let (jobs, inbox) = std::sync::mpsc::channel::<Job>();
         let (outbox, results) = std::sync::mpsc::channel();
-        let one_core = rayon::ThreadPoolBuilder::new()
+        let (ready_tx, ready) = std::sync::mpsc::channel::<anyhow::Result<()>>();
+        // A panic ends the worker: its channels close and the next receive reports it.
+        let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(1)
-            .thread_name(|_| "physhsi-sim-camera-render".into())
+            .thread_name(|_| "physhsi-sim-camera".into())
+            .panic_handler(|_| tracing::error!("the simulated robot's camera thread panicked"))
             .build()?;
-        let thread = std::thread::Builder::new().name("physhsi-sim-camera".into()).spawn(move || {
+        pool.spawn(move || {
+            let made = Renderer::new(camera, RenderOptions { supersampling, ..RenderOptions::default() })
+                .and_then(|r| Ok((r, TagDetector::new(DetectorBackend::Kornia, camera, tag_size)?)));
+            let (renderer, mut detector) = match made {
+                Ok(made) => {
+                    let _ = ready_tx.send(Ok(()));
+                    made
+                }
+                Err(e) => {
+                    let _ = ready_tx.send(Err(e.into()));
+                    return;
+                }
+            };
             for job in inbox {
                 let mut rng = ChaCha8Rng::seed_from_u64(job.seed);
-                let detections = one_core
-                    .install(|| {
-                        renderer
-                            .render(&job.scene, &job.camera_in_world, &mut rng)
-                            .and_then(|image| detector.detect(&image))
-                    })
+                let detections = renderer
+                    .render(&job.scene, &job.camera_in_world, &mut rng)
+                    .and_then(|image| detector.detect(&image))
                     .map_err(anyhow::Error::from);
                 if outbox.send(detections).is_err() {
                     break;
                 }
             }
-        })?;
-        Ok(Self { jobs: Some(jobs), results, thread: Some(thread) })
+        });
+        ready
+            .recv()
+            .map_err(|_| anyhow::anyhow!("the simulated robot's camera thread stopped at its start"))??;
+        Ok(Self { jobs, results, _pool: pool })
     }
 
     fn send(&self, job: Job) -> anyhow::Result<()> {
-        let gone = || anyhow::anyhow!("the simulated robot's camera thread stopped");
-        self.jobs.as_ref().ok_or_else(gone)?.send(job).map_err(|_| gone())
+        self.jobs.send(job).map_err(|_| anyhow::anyhow!("the simulated robot's camera thread stopped"))
     }
 
     /// The detections of the oldest frame sent and not yet received (waits for them).
     fn receive(&self) -> anyhow::Result<Vec<TagDetection>> {
         self.results.recv().map_err(|_| anyhow::anyhow!("the simulated robot's camera thread stopped"))?
-    }
-}
-
-impl Drop for CameraThread {
-    fn drop(&mut self) {
-        self.jobs.take();
-        if let Some(thread) = self.thread.take() {
-            let _ = thread.join();
-        }
     }
 }
 
@@ -166,9 +173,7 @@ impl SimSensors {
         let mut objects = Vec::new();
         for (k, o) in s.objects.iter().enumerate().filter(|(_, o)| o.enabled) {
             let dynamic = world.object_is_dynamic(ObjectId(k))?;
-            let (block, tag_in_block) = appearance(o, dynamic);
-            let mut scene_box =
-                SceneBox { pose: block.0, half_extents: block.1, shade: OBJECT_SHADE, tags: vec![] };
+            let (mut scene_box, tag_in_block) = appearance(o, dynamic);
             if tracked.contains(&o.name) {
                 let tag = TagLayout::new(objects.len() as u32 + 1, self.cfg.tag_size_m)?;
                 scene_box.tags.push(TagPlacement { tag, tag_in_box: tag_in_block });
@@ -178,7 +183,7 @@ impl SimSensors {
                     name: o.name.clone(),
                     half_extents: o.half_extents,
                     tag_id: tag.id,
-                    tag_in_object: Pose::from_isometry(&(object.inverse() * block.0 * tag_in_block)),
+                    tag_in_object: Pose::from_isometry(&(object.inverse() * scene_box.pose * tag_in_block)),
                     motion: if dynamic { ObjectMotion::Dynamic } else { ObjectMotion::Static },
                     coarse_in_start: start
                         .inverse_transform_point(&(object.translation.vector + offset).into())
@@ -219,17 +224,16 @@ impl SimSensors {
         Vec3::new(direction.cos(), direction.sin(), 0.0) * length
     }
 
-    /// Advances the sensors by `dt` seconds to the state `s`: odometry, the frames whose
-    /// processing time is over to the node, and a camera frame when one is due. A non-finite
-    /// state (a blow-up the simulated robot is about to reset) is skipped.
-    pub fn step(&mut self, dt: f64, s: &Snapshot) -> anyhow::Result<()> {
+    /// Advances the sensors by `dt` seconds to the robot's pelvis at `pelvis` and its torso at
+    /// `torso` (world poses): odometry, the frames whose processing time is over to the node,
+    /// and a camera frame when one is due. A non-finite pose (a blow-up the simulated robot is
+    /// about to reset) is skipped.
+    pub fn step(&mut self, dt: f64, pelvis: &Pose, torso: &Pose) -> anyhow::Result<()> {
         let Some(ep) = self.episode.as_mut() else { return Ok(()) };
-        let base = Pose::new(s.base.pos, s.base.rot).to_isometry();
-        if !(base.translation.vector.iter().all(|v| v.is_finite())
-            && s.links.torso.pos.iter().all(|v| v.is_finite()))
-        {
+        if !pelvis.pos.iter().chain(torso.pos.iter()).all(|v| v.is_finite()) {
             return Ok(());
         }
+        let base = pelvis.to_isometry();
         ep.t += dt;
         for sample in ep.odometry.step(ep.t, &base)? {
             ep.node.push_odometry(sample)?;
@@ -244,12 +248,10 @@ impl SimSensors {
             return Ok(());
         }
         ep.next_frame += period;
-        let torso_in_base = base.inverse() * s.links.torso.to_isometry();
+        let torso_in_base = base.inverse() * torso.to_isometry();
         let camera_in_base = self.head.camera_in_base(&torso_in_base);
         let camera_in_world = base * camera_in_base;
-        let rendered = ep.tags.iter().any(|(tag, at)| {
-            faces(at, &camera_in_world) && self.head.frames_whole_tag(&camera_in_world, tag, at)
-        });
+        let rendered = ep.tags.iter().any(|(tag, at)| self.head.frames_whole_tag(&camera_in_world, tag, at));
         if rendered {
             ep.rendered += 1;
             self.camera.send(Job { scene: ep.scene.clone(), camera_in_world, seed: self.rng.next_u64() })?;
@@ -281,24 +283,18 @@ impl SimSensors {
     }
 }
 
-/// Whether the printed side of a tag at `tag` (its z axis is the face's outward normal) faces a
-/// camera at `camera`.
-fn faces(tag: &Isometry3<f32>, camera: &Isometry3<f32>) -> bool {
-    let normal = tag.rotation * Vector3::z();
-    (camera.translation.vector - tag.translation.vector).dot(&normal) > 0.0
-}
-
-/// An object's block as the camera sees it (pose and half extents) and its tag's place on the
-/// block: a fixed platform reaches down to the ground and shows its tag on its front face, a
-/// dynamic box is itself and shows its tag on top.
-fn appearance(o: &ObjectSnapshot, dynamic: bool) -> ((Isometry3<f32>, Vector3<f32>), Isometry3<f32>) {
+/// An object's block as the camera sees it (no tags yet) and where its tag goes on the block: a
+/// fixed platform reaches down to the ground and shows its tag on its front face, a dynamic box
+/// is itself and shows its tag on top.
+fn appearance(o: &ObjectSnapshot, dynamic: bool) -> (SceneBox, Isometry3<f32>) {
+    let block = |pose, half_extents| SceneBox { pose, half_extents, shade: OBJECT_SHADE, tags: vec![] };
     let pose = o.pose.to_isometry();
     if dynamic {
-        return ((pose, o.half_extents), SceneBox::top_face_tag(&o.half_extents));
+        return (block(pose, o.half_extents), SceneBox::top_face_tag(&o.half_extents));
     }
     let top = o.pose.pos.z + o.half_extents.z;
     let half = Vector3::new(o.half_extents.x, o.half_extents.y, 0.5 * top.max(2.0 * o.half_extents.z));
     let centre = Vec3::new(o.pose.pos.x, o.pose.pos.y, top - half.z);
-    let block = Isometry3::from_parts(nalgebra::Translation3::from(centre), pose.rotation);
-    ((block, half), SceneBox::front_face_tag(&half))
+    let pose = Isometry3::from_parts(nalgebra::Translation3::from(centre), pose.rotation);
+    (block(pose, half), SceneBox::front_face_tag(&half))
 }

@@ -14,13 +14,6 @@ pub(super) struct CBackend {
     detector: apriltag::Detector,
 }
 
-// SAFETY: `apriltag::Detector` is `!Send` only because it holds the C library's
-// `apriltag_detector_t*`. The C detector has no affinity to the thread that created it: it
-// keeps no thread-local state, and its worker pool (none here: one thread) synchronizes through
-// its own mutexes whoever calls `detect`. The backend is used only through `&mut self`, so
-// moving its sole owner to another thread is sound. It is deliberately not `Sync`.
-unsafe impl Send for CBackend {}
-
 impl CBackend {
     pub(super) fn new() -> Result<Self, PerceptionError> {
         let mut detector = DetectorBuilder::new()
