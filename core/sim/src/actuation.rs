@@ -1,11 +1,49 @@
-//! The release's actuator: explicit PD torques recomputed every substep, and the action-delay ring
-//! buffer (spec §1.2).
+//! The release's actuator: the PD law of every joint for one physics substep, and the
+//! action-delay ring buffer (spec §1.2).
 //!
 //! τ = clip([kp·Kp_f·(q_default + a_delayed − q) − kd·Kd_f·q̇]·strength + offset, ±effort), where
-//! `a_delayed` is an already-scaled action (0.25·a) taken from the delay buffer.
+//! `a_delayed` is an already-scaled action (0.25·a) taken from the delay buffer. The law is
+//! written as one [`JointDrive`] per joint, which the world either evaluates at the start of the
+//! substep (the release's explicit law) or hands to rapier's implicit joint springs
+//! ([`crate::config::PdIntegration`]).
 
 use crate::model::{JointArray, NUM_JOINTS};
 use crate::randomization::EpisodeParams;
+
+/// One joint's PD law for a substep:
+/// τ = gain·[kp·(target − q) + kd·(target_velocity − q̇)] + feedforward, clipped to ±effort.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct JointDrive {
+    /// Position gain (N·m/rad) before `gain`.
+    pub kp: f32,
+    /// Velocity gain (N·m·s/rad) before `gain`.
+    pub kd: f32,
+    /// Factor on the PD part (the episode's motor strength; 1 for a robot command).
+    pub gain: f32,
+    /// Position target q* (rad).
+    pub target: f32,
+    /// Velocity target q̇* (rad/s).
+    pub target_velocity: f32,
+    /// Torque added after the PD part (the episode's actuation offset, or a command's τ_ff).
+    pub feedforward: f32,
+}
+
+impl JointDrive {
+    /// The law's torque at `(q, q̇)`, before clipping.
+    pub fn torque(&self, q: f32, qd: f32) -> f32 {
+        (self.kp * (self.target - q) + self.kd * (self.target_velocity - qd)) * self.gain + self.feedforward
+    }
+
+    /// The stiffness (N·m/rad) and damping (N·m·s/rad) the law puts on the joint.
+    pub fn stiffness_damping(&self) -> (f32, f32) {
+        (self.kp * self.gain, self.kd * self.gain)
+    }
+
+    /// The part of the law that does not depend on the state: gain·kd·q̇* + feedforward.
+    pub fn state_free_torque(&self) -> f32 {
+        self.kd * self.target_velocity * self.gain + self.feedforward
+    }
+}
 
 /// Constant per-joint terms of the PD law.
 #[derive(Debug, Clone)]
@@ -21,25 +59,16 @@ pub(crate) struct PdGains {
 }
 
 impl PdGains {
-    /// Writes the clipped torques for a scaled, delayed action into `tau` and the same torques
-    /// before clipping into `tau_raw` (the torque-limit penalty reads them).
-    pub fn torques(
-        &self,
-        params: &EpisodeParams,
-        scaled_action: &JointArray,
-        q: &JointArray,
-        qd: &JointArray,
-        tau: &mut JointArray,
-        tau_raw: &mut JointArray,
-    ) {
-        for i in 0..NUM_JOINTS {
-            let target = self.q_default[i] + scaled_action[i];
-            let pd =
-                self.kp[i] * params.kp_factor[i] * (target - q[i]) - self.kd[i] * params.kd_factor[i] * qd[i];
-            let raw = pd * params.motor_strength[i] + params.actuation_offset[i];
-            tau_raw[i] = raw;
-            tau[i] = raw.clamp(-self.effort[i], self.effort[i]);
-        }
+    /// The drive of every joint for a scaled, delayed action under the episode's parameters.
+    pub fn drives(&self, params: &EpisodeParams, scaled_action: &JointArray) -> [JointDrive; NUM_JOINTS] {
+        std::array::from_fn(|i| JointDrive {
+            kp: self.kp[i] * params.kp_factor[i],
+            kd: self.kd[i] * params.kd_factor[i],
+            gain: params.motor_strength[i],
+            target: self.q_default[i] + scaled_action[i],
+            target_velocity: 0.0,
+            feedforward: params.actuation_offset[i],
+        })
     }
 }
 
@@ -104,19 +133,28 @@ mod tests {
         let mut a = [0.0; NUM_JOINTS];
         a[0] = 0.05; // already scaled
         a[1] = 1.0; // saturates
-        let q = [0.12; NUM_JOINTS];
-        let mut qd = [0.0; NUM_JOINTS];
-        qd[0] = 0.3;
-        let mut tau = [0.0; NUM_JOINTS];
-        let mut raw = [0.0; NUM_JOINTS];
-        g.torques(&p, &a, &q, &qd, &mut tau, &mut raw);
-        assert!(raw[1] > 25.0, "the raw torque is kept before clipping: {}", raw[1]);
+        let d = g.drives(&p, &a);
         // [100·1.1·(0.1 + 0.05 − 0.12) − 2·0.9·0.3]·0.95 + 0.5 = (3.3 − 0.54)·0.95 + 0.5
-        assert!((tau[0] - ((3.3 - 0.54) * 0.95 + 0.5)).abs() < 1e-5, "{}", tau[0]);
-        // 100·(0.1 + 1 − 0.12) = 98 → clipped to the 25 N·m effort
-        assert_eq!(tau[1], 25.0);
+        assert!((d[0].torque(0.12, 0.3) - ((3.3 - 0.54) * 0.95 + 0.5)).abs() < 1e-5);
+        // 100·(0.1 + 1 − 0.12) = 98, beyond the 25 N·m effort (the world clips it)
+        assert!((d[1].torque(0.12, 0.0) - 98.0).abs() < 1e-4);
         // zero action: 100·(0.1 − 0.12) = −2
-        assert!((tau[2] + 2.0).abs() < 1e-5);
+        assert!((d[2].torque(0.12, 0.0) + 2.0).abs() < 1e-5);
+        // The implicit split: stiffness and damping scaled by the strength, the offset apart.
+        let (k, c) = d[0].stiffness_damping();
+        assert!((k - 104.5).abs() < 1e-4 && (c - 1.71).abs() < 1e-5, "{k} {c}");
+        assert_eq!(d[0].state_free_torque(), 0.5);
+        let law = k * (d[0].target - 0.12) - c * 0.3 + d[0].state_free_torque();
+        assert!((law - d[0].torque(0.12, 0.3)).abs() < 1e-5);
+    }
+
+    #[test]
+    fn a_velocity_target_enters_through_the_damping_and_the_state_free_torque() {
+        let d =
+            JointDrive { kp: 40.0, kd: 2.0, gain: 1.0, target: 0.3, target_velocity: 1.5, feedforward: -0.7 };
+        // 40·(0.3 − 0.1) + 2·(1.5 − 0.5) − 0.7 = 8 + 2 − 0.7
+        assert!((d.torque(0.1, 0.5) - 9.3).abs() < 1e-5);
+        assert!((d.state_free_torque() - (3.0 - 0.7)).abs() < 1e-6);
     }
 
     #[test]

@@ -20,6 +20,32 @@ pub enum FrictionModel {
     Coulomb,
 }
 
+/// How the PD law of every joint is integrated over a physics substep.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PdIntegration {
+    /// The release's law: the torque is computed from the state at the start of the substep,
+    /// clipped to the effort limit and applied as a constant torque (stable only for small steps).
+    Explicit,
+    /// Backward Euler: the stiffness and damping act at the end of the substep through rapier's
+    /// implicit joint springs and damping (the full mass matrix gains dt·kd + dt²·kp on each
+    /// joint's diagonal). A joint whose start-of-substep torque exceeds its effort limit takes the
+    /// clipped explicit torque for that substep instead.
+    Implicit,
+}
+
+impl std::str::FromStr for PdIntegration {
+    type Err = String;
+
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "explicit" => Ok(Self::Explicit),
+            "implicit" => Ok(Self::Implicit),
+            other => Err(format!("PD integration {other:?}: expected \"explicit\" or \"implicit\"")),
+        }
+    }
+}
+
 /// Thresholds that declare a world blown up.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -67,6 +93,9 @@ pub struct SimConfig {
     /// Nominal friction of robot and object colliders (IsaacGym's default shape friction, 1.0);
     /// per-episode robot friction comes from the episode parameters.
     pub default_friction: f32,
+    /// How the PD law is integrated; the release's law is `explicit`. `implicit` is measured by
+    /// `physhsi data step-fidelity` (`docs/simulation.md`).
+    pub pd_integration: PdIntegration,
     /// Length of the action-delay ring buffer, pushed every substep; release 5 (HSI tasks) so
     /// the delay is 0–4 substeps.
     pub delay_buffer_len: usize,
@@ -104,6 +133,7 @@ impl SimConfig {
             gravity: 9.81,
             ground_friction: 0.9,
             default_friction: 1.0,
+            pd_integration: PdIntegration::Explicit,
             delay_buffer_len: 5,
             default_root_height: 0.8,
             solver_iterations: 1,
@@ -201,6 +231,17 @@ mod tests {
         assert_eq!(c.decimation, 4);
         let back = SimConfig::from_toml(&c.to_toml()).unwrap();
         assert_eq!(back, c);
+    }
+
+    #[test]
+    fn the_pd_integration_is_read_by_name() {
+        let c = SimConfig::from_toml("pd_integration = \"implicit\"\n").unwrap();
+        assert_eq!(c.pd_integration, PdIntegration::Implicit);
+        assert_eq!(SimConfig::default().pd_integration, PdIntegration::Explicit);
+        let e = SimConfig::from_toml("pd_integration = \"semi\"\n").unwrap_err().to_string();
+        assert!(e.contains("pd_integration") && e.contains("semi") && e.contains("implicit"), "{e}");
+        assert_eq!("implicit".parse::<PdIntegration>(), Ok(PdIntegration::Implicit));
+        assert!("Implicit".parse::<PdIntegration>().unwrap_err().contains("\"explicit\" or \"implicit\""));
     }
 
     #[test]

@@ -17,7 +17,7 @@ pub mod world;
 
 pub use assist::UprightAssist;
 pub use batch::{BatchStats, SimBatch, env_rng};
-pub use config::{BlowUpThresholds, FrictionModel, Profile, SimConfig};
+pub use config::{BlowUpThresholds, FrictionModel, PdIntegration, Profile, SimConfig};
 pub use error::{Result, SimError};
 pub use model::{
     Body, CollisionGroup, DefaultPose, G1Model, JointArray, JointSpec, Link, ModelOptions, NUM_JOINTS,

@@ -1,20 +1,25 @@
-//! `physhsi data step-fidelity <skill-yaml>`: does a coarser physics step reproduce the
-//! release's 5 ms explicit PD law?
+//! `physhsi data step-fidelity <skill-yaml>`: does a coarser physics step, or another
+//! integration of the same PD law, reproduce the release's 5 ms explicit law?
 //!
-//! For every clip and `--phases` start times, three worlds start from the same re-grounded
-//! reference state (the clip's joint velocities, the synthesized chair or bed): the reference
-//! (`dt` 0.005 s × 4 substeps per 50 Hz control step), the candidate (`--dt` × `--decimation`,
-//! the same control rate) and a *chaos floor* (the reference again with every joint of the
-//! initial state moved by 1 mrad). All three track the clip open-loop: at each control step the
-//! PD targets are the clip's joints at that time. After 0.5 s and 2 s the candidate's and the
-//! floor's differences from the reference are measured: pelvis position (m) and joint RMS (rad).
+//! For every clip and `--phases` start times, four worlds start from the same re-grounded
+//! reference state (the clip's joint velocities, the synthesized chair or bed): the *reference*
+//! (the release's law: explicit PD, `dt` 0.005 s × 4 substeps per 50 Hz control step), the
+//! *candidate* (`--dt` × `--decimation` at the same control rate, `--pd-integration`), a *fine*
+//! run of the release's law (`--fine-dt`, explicit, 1 ms by default: the continuous PD law the
+//! robot's drivers approximate) and a *chaos floor* (the reference again with every joint of the
+//! initial state moved by 1 mrad). All four track the clip open-loop: at each control step the PD
+//! targets are the clip's joints at that time. After 0.5 s and 2 s each is compared: pelvis
+//! position (m) and joint RMS (rad).
 //!
-//! Passing rule: at both horizons, the candidate's median errors are at most twice the floor's
-//! plus 1 cm / 10 mrad, and it falls or blows up no more often than the reference. The floor
-//! is the divergence a physically irrelevant perturbation already causes in these contact-rich
-//! (often falling) open-loop motions: a coarser step that stays within twice that changes no
-//! more than the chaos of the motion itself does; the small absolute slack covers motions that
-//! stay put, where the floor is near zero.
+//! Passing rule, at both horizons: the candidate is no further from the fine run than the
+//! reference is, up to twice the floor plus 1 cm / 10 mrad (median over the rollouts), and it
+//! falls or blows up no more often than the reference. The rule judges accuracy against the
+//! fine run, not agreement with the reference, because the reference's own step error is
+//! large: a 2.5 ms explicit step, closer to the continuous law by construction, differs from
+//! the 5 ms reference by about as much as the coarse candidates do (`docs/simulation.md`), so
+//! "agrees with the reference within its chaos" would reject a more accurate step. The floor is
+//! the divergence a physically irrelevant perturbation already causes in these contact-rich
+//! (often falling) motions; the absolute slack covers motions that stay put.
 
 use super::check::world_at;
 use clap::Args;
@@ -22,7 +27,7 @@ use physhsi_assets::Assets;
 use physhsi_files::say;
 use physhsi_motion::library::{LibraryOptions, MotionLib, MotionState};
 use physhsi_motion::skills::SkillConfig;
-use physhsi_sim::{G1Model, ModelOptions, SimConfig, World};
+use physhsi_sim::{G1Model, ModelOptions, PdIntegration, SimConfig, World};
 use serde::Serialize;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -38,6 +43,14 @@ pub struct StepFidelityArgs {
     /// Candidate substeps per control step (dt × decimation must be 0.02 s).
     #[arg(long, default_value_t = 2)]
     pub decimation: usize,
+    /// Candidate PD integration: `explicit` (the release's law) or `implicit` (backward Euler
+    /// through rapier's joint springs).
+    #[arg(long, default_value = "explicit")]
+    pub pd_integration: PdIntegration,
+    /// Physics step of the fine run of the release's law (s); 0.02 s must be a whole number of
+    /// them.
+    #[arg(long, default_value_t = 0.001)]
+    pub fine_dt: f32,
     /// Start phases per clip.
     #[arg(long, default_value_t = 6)]
     pub phases: usize,
@@ -62,14 +75,14 @@ pub struct SkillFidelity {
     pub skill: String,
     /// Rollouts.
     pub rollouts: usize,
-    /// Candidate vs reference after 0.5 s (medians).
-    pub candidate_0_5s: Divergence,
-    /// Candidate vs reference after 2 s.
-    pub candidate_2s: Divergence,
-    /// Chaos floor (1 mrad perturbation) after 0.5 s.
-    pub floor_0_5s: Divergence,
-    /// Chaos floor after 2 s.
-    pub floor_2s: Divergence,
+    /// Candidate vs reference, after 0.5 s and 2 s (medians).
+    pub candidate_vs_reference: [Divergence; 2],
+    /// Candidate vs the fine run.
+    pub candidate_vs_fine: [Divergence; 2],
+    /// Reference vs the fine run (the release's own step error).
+    pub reference_vs_fine: [Divergence; 2],
+    /// Chaos floor (1 mrad perturbation) vs reference.
+    pub floor: [Divergence; 2],
     /// Rollouts the reference fell in (pelvis < 0.3 m without an object) or blew up.
     pub reference_failed: usize,
     /// Rollouts the candidate fell in or blew up.
@@ -78,9 +91,11 @@ pub struct SkillFidelity {
     pub passes: bool,
 }
 
+/// (0.5 s, 2 s) divergences of one rollout.
 struct Rollout {
-    /// (0.5 s, 2 s) divergences of the candidate and of the floor.
-    candidate: [Divergence; 2],
+    candidate_vs_reference: [Divergence; 2],
+    candidate_vs_fine: [Divergence; 2],
+    reference_vs_fine: [Divergence; 2],
     floor: [Divergence; 2],
     reference_failed: bool,
     candidate_failed: bool,
@@ -92,26 +107,31 @@ fn divergence(a: &World, b: &World) -> Divergence {
     Divergence { pelvis_m: (ra.root_pos - rb.root_pos).norm(), joints_rad: (sq / ra.q.len() as f32).sqrt() }
 }
 
-/// Tracks the clip open-loop in the three worlds for 2 s from `t0`.
+/// Tracks the clip open-loop in the four worlds for 2 s from `t0`.
 fn rollout(
     model: &Arc<G1Model>,
     lib: &MotionLib,
     clip: usize,
     t0: f32,
     candidate_cfg: &SimConfig,
+    fine_cfg: &SimConfig,
 ) -> anyhow::Result<Rollout> {
     let reference_cfg = SimConfig::default();
     let start = lib.state(clip, t0, true);
     let (mut reference, object) = world_at(model, &reference_cfg, &start, true)?;
     let (mut candidate, _) = world_at(model, candidate_cfg, &start, true)?;
+    let (mut fine, _) = world_at(model, fine_cfg, &start, true)?;
     let mut nudged: MotionState = start.clone();
     nudged.joint_pos.iter_mut().for_each(|q| *q += 1e-3);
     let (mut floor, _) = world_at(model, &reference_cfg, &nudged, true)?;
     let control_dt = reference_cfg.dt * reference_cfg.decimation as f32;
     let duration = lib.duration(clip);
+    let zero = [Divergence::default(); 2];
     let mut out = Rollout {
-        candidate: [Divergence::default(); 2],
-        floor: [Divergence::default(); 2],
+        candidate_vs_reference: zero,
+        candidate_vs_fine: zero,
+        reference_vs_fine: zero,
+        floor: zero,
         reference_failed: false,
         candidate_failed: false,
     };
@@ -124,16 +144,31 @@ fn rollout(
         let action = reference.action_for_targets(&q);
         out.reference_failed |= !reference.step(&action).is_ok() || fell(&reference);
         out.candidate_failed |= !candidate.step(&action).is_ok() || fell(&candidate);
+        fine.step(&action);
         floor.step(&action);
         let slot = match k {
             25 => 0,
             100 => 1,
             _ => continue,
         };
-        out.candidate[slot] = divergence(&candidate, &reference);
+        out.candidate_vs_reference[slot] = divergence(&candidate, &reference);
+        out.candidate_vs_fine[slot] = divergence(&candidate, &fine);
+        out.reference_vs_fine[slot] = divergence(&reference, &fine);
         out.floor[slot] = divergence(&floor, &reference);
     }
     Ok(out)
+}
+
+/// A config with physics step `dt` at the 50 Hz control rate; the error names `flag`.
+fn at_control_rate(base: SimConfig, dt: f32, flag: &str) -> anyhow::Result<SimConfig> {
+    let substeps = (0.02 / dt).round();
+    anyhow::ensure!(
+        substeps >= 1.0 && (substeps * dt - 0.02).abs() < 1e-6,
+        "{flag} {dt} s: the policy runs at 50 Hz, so 0.02 s must be a whole number of physics steps"
+    );
+    let cfg = SimConfig { dt, decimation: substeps as usize, ..base };
+    cfg.validate()?;
+    Ok(cfg)
 }
 
 fn median(mut v: Vec<f32>) -> f32 {
@@ -141,27 +176,33 @@ fn median(mut v: Vec<f32>) -> f32 {
     v.get(v.len() / 2).copied().unwrap_or(0.0)
 }
 
-fn medians(rs: &[&Rollout], pick: impl Fn(&Rollout) -> Divergence) -> Divergence {
-    Divergence {
-        pelvis_m: median(rs.iter().map(|r| pick(r).pelvis_m).collect()),
-        joints_rad: median(rs.iter().map(|r| pick(r).joints_rad).collect()),
-    }
+fn medians(rs: &[Rollout], pick: impl Fn(&Rollout) -> [Divergence; 2]) -> [Divergence; 2] {
+    std::array::from_fn(|h| Divergence {
+        pelvis_m: median(rs.iter().map(|r| pick(r)[h].pelvis_m).collect()),
+        joints_rad: median(rs.iter().map(|r| pick(r)[h].joints_rad).collect()),
+    })
 }
 
-fn within(candidate: Divergence, floor: Divergence) -> bool {
-    candidate.pelvis_m <= 2.0 * floor.pelvis_m + 0.01 && candidate.joints_rad <= 2.0 * floor.joints_rad + 0.01
+/// The passing rule of the module documentation at one horizon.
+fn as_accurate(candidate_vs_fine: Divergence, reference_vs_fine: Divergence, floor: Divergence) -> bool {
+    candidate_vs_fine.pelvis_m <= reference_vs_fine.pelvis_m + 2.0 * floor.pelvis_m + 0.01
+        && candidate_vs_fine.joints_rad <= reference_vs_fine.joints_rad + 2.0 * floor.joints_rad + 0.01
 }
 
 /// Runs the study and returns one summary per skill.
 pub fn study(args: &StepFidelityArgs) -> anyhow::Result<Vec<SkillFidelity>> {
     anyhow::ensure!(args.phases > 0, "--phases must be at least 1");
-    let candidate_cfg = SimConfig { dt: args.dt, decimation: args.decimation, ..SimConfig::default() };
-    candidate_cfg.validate()?;
-    let control = args.dt * args.decimation as f32;
+    let candidate_cfg = SimConfig {
+        pd_integration: args.pd_integration,
+        ..at_control_rate(SimConfig::default(), args.dt, "--dt")?
+    };
     anyhow::ensure!(
-        (control - 0.02).abs() < 1e-6,
-        "--dt × --decimation is {control} s; the policy runs at 50 Hz, so it must be 0.02 s"
+        candidate_cfg.decimation == args.decimation,
+        "--dt {} s × --decimation {} is not 0.02 s: the policy runs at 50 Hz",
+        args.dt,
+        args.decimation
     );
+    let fine_cfg = at_control_rate(SimConfig::default(), args.fine_dt, "--fine-dt")?;
     let skills = SkillConfig::read(&args.skill_config)?;
     let lib = MotionLib::from_skill_config(&skills, LibraryOptions::default())?;
     let assets = Assets::locate()?;
@@ -171,7 +212,7 @@ pub fn study(args: &StepFidelityArgs) -> anyhow::Result<Vec<SkillFidelity>> {
         let usable = (lib.duration(i) - 2.0).max(0.0);
         for p in 0..args.phases {
             let t0 = usable * p as f32 / args.phases as f32;
-            per_skill[c.skill].push(rollout(&model, &lib, i, t0, &candidate_cfg)?);
+            per_skill[c.skill].push(rollout(&model, &lib, i, t0, &candidate_cfg, &fine_cfg)?);
         }
     }
     Ok(lib
@@ -179,22 +220,23 @@ pub fn study(args: &StepFidelityArgs) -> anyhow::Result<Vec<SkillFidelity>> {
         .iter()
         .zip(&per_skill)
         .filter(|(_, r)| !r.is_empty())
-        .map(|(skill, results)| {
-            let rs: Vec<&Rollout> = results.iter().collect();
-            let (c05, c2) = (medians(&rs, |r| r.candidate[0]), medians(&rs, |r| r.candidate[1]));
-            let (f05, f2) = (medians(&rs, |r| r.floor[0]), medians(&rs, |r| r.floor[1]));
+        .map(|(skill, rs)| {
+            let candidate_vs_fine = medians(rs, |r| r.candidate_vs_fine);
+            let reference_vs_fine = medians(rs, |r| r.reference_vs_fine);
+            let floor = medians(rs, |r| r.floor);
             let reference_failed = rs.iter().filter(|r| r.reference_failed).count();
             let candidate_failed = rs.iter().filter(|r| r.candidate_failed).count();
+            let accurate = (0..2).all(|h| as_accurate(candidate_vs_fine[h], reference_vs_fine[h], floor[h]));
             SkillFidelity {
                 skill: skill.name.clone(),
                 rollouts: rs.len(),
-                candidate_0_5s: c05,
-                candidate_2s: c2,
-                floor_0_5s: f05,
-                floor_2s: f2,
+                candidate_vs_reference: medians(rs, |r| r.candidate_vs_reference),
+                candidate_vs_fine,
+                reference_vs_fine,
+                floor,
                 reference_failed,
                 candidate_failed,
-                passes: within(c05, f05) && within(c2, f2) && candidate_failed <= reference_failed,
+                passes: accurate && candidate_failed <= reference_failed,
             }
         })
         .collect())
@@ -208,28 +250,65 @@ pub fn run(args: &StepFidelityArgs) -> anyhow::Result<()> {
         return Ok(());
     }
     say!(
-        "candidate dt {} s × {} against 0.005 s × 4; medians of pelvis (m) / joint RMS (rad) differences",
+        "candidate dt {} s × {}, {:?} PD; reference: the release's 0.005 s × 4 explicit; fine: {} s explicit",
         args.dt,
-        args.decimation
+        args.decimation,
+        args.pd_integration,
+        args.fine_dt
     );
+    say!("medians of pelvis (m) / joint RMS (rad) differences after 0.5 s | 2 s");
     say!(
-        "| skill | rollouts | candidate 0.5 s | floor 0.5 s | candidate 2 s | floor 2 s | failed ref / cand | passes |"
+        "| skill | rollouts | candidate vs reference | candidate vs fine | reference vs fine | floor | failed ref / cand | passes |"
     );
     say!("|---|---|---|---|---|---|---|---|");
-    let d = |x: &Divergence| format!("{:.3} / {:.3}", x.pelvis_m, x.joints_rad);
+    let d = |x: &[Divergence; 2]| {
+        format!(
+            "{:.3} / {:.3} \\| {:.3} / {:.3}",
+            x[0].pelvis_m, x[0].joints_rad, x[1].pelvis_m, x[1].joints_rad
+        )
+    };
     for s in &summaries {
         say!(
             "| {} | {} | {} | {} | {} | {} | {} / {} | {} |",
             s.skill,
             s.rollouts,
-            d(&s.candidate_0_5s),
-            d(&s.floor_0_5s),
-            d(&s.candidate_2s),
-            d(&s.floor_2s),
+            d(&s.candidate_vs_reference),
+            d(&s.candidate_vs_fine),
+            d(&s.reference_vs_fine),
+            d(&s.floor),
             s.reference_failed,
             s.candidate_failed,
             if s.passes { "yes" } else { "no" }
         );
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn d(pelvis_m: f32, joints_rad: f32) -> Divergence {
+        Divergence { pelvis_m, joints_rad }
+    }
+
+    #[test]
+    fn a_step_must_divide_the_control_period() {
+        let fine = at_control_rate(SimConfig::default(), 0.001, "--fine-dt").unwrap();
+        assert_eq!((fine.dt, fine.decimation), (0.001, 20));
+        let e = at_control_rate(SimConfig::default(), 0.003, "--fine-dt").unwrap_err().to_string();
+        assert!(e.contains("--fine-dt") && e.contains("0.003"), "{e}");
+        assert!(at_control_rate(SimConfig::default(), 0.04, "--dt").is_err());
+    }
+
+    /// The rule in numbers (sitDown at 2 s): the release's law 0.041 m / 0.027 rad from the fine
+    /// run, floor 0.012 m / 0.008 rad → bounds 0.041 + 2·0.012 + 0.01 = 0.075 m and
+    /// 0.027 + 2·0.008 + 0.01 = 0.053 rad.
+    #[test]
+    fn the_candidate_may_be_as_far_from_the_fine_run_as_the_reference_plus_chaos_and_slack() {
+        let (reference, floor) = (d(0.041, 0.027), d(0.012, 0.008));
+        assert!(as_accurate(d(0.074, 0.052), reference, floor));
+        assert!(!as_accurate(d(0.080, 0.049), reference, floor), "pelvis beyond 0.075 m");
+        assert!(!as_accurate(d(0.05, 0.054), reference, floor), "joints beyond 0.053 rad");
+    }
 }

@@ -21,6 +21,8 @@ pub(crate) struct RobotHandles {
     pub colliders: Vec<(ColliderHandle, Body)>,
     /// Whether the pelvis is currently fixed (no root DoFs).
     pub root_fixed: bool,
+    /// rapier's own damping of each joint (N·m·s/rad), kept under the implicit PD law's.
+    pub passive_damping: JointArray,
 }
 
 /// Solver settings from the config.
@@ -164,5 +166,14 @@ pub(crate) fn add_robot(
     mb.apply_displacements(&disp);
     mb.forward_kinematics(&world.bodies, true);
     mb.update_rigid_bodies(&mut world.bodies, true);
-    RobotHandles { bodies, multibody: root_link.multibody, link_ids, dofs, colliders, root_fixed: false }
+    let passive_damping = std::array::from_fn(|j| mb.damping()[dofs[j]]);
+    RobotHandles {
+        bodies,
+        multibody: root_link.multibody,
+        link_ids,
+        dofs,
+        colliders,
+        root_fixed: false,
+        passive_damping,
+    }
 }

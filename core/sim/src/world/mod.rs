@@ -19,9 +19,9 @@ pub use objects::ObjectId;
 pub use placement::LIFT_TOLERANCE_M;
 pub use state::{ObjectState, RobotState, RobotStateWrite};
 
-use crate::actuation::{DelayBuffer, PdGains};
+use crate::actuation::{DelayBuffer, JointDrive, PdGains};
 use crate::assist::UprightAssist;
-use crate::config::SimConfig;
+use crate::config::{PdIntegration, SimConfig};
 use crate::convert::{pose_rp, vec_na, vec_rp};
 use crate::error::{Result, SimError};
 use crate::model::{DefaultPose, G1Model, JointArray, Link, NUM_JOINTS};
@@ -32,6 +32,9 @@ use physhsi_math::{Quat, Vec3};
 use rapier3d::prelude::*;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::Arc;
+
+/// Index of a revolute joint's free axis (AngX) in rapier's spatial joint layout.
+const REVOLUTE_AXIS: usize = 3;
 
 /// A command to every motor, as the G1's low-level interface takes it (our joint order).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -251,8 +254,8 @@ impl World {
         self.delay.fill(fill);
     }
 
-    /// One control step: `decimation` substeps with the PD torque recomputed on each from the
-    /// delayed scaled action `action_scale · action`.
+    /// One control step: `decimation` substeps with the PD law of each from the delayed scaled
+    /// action `action_scale · action`.
     pub fn step(&mut self, action: &JointArray) -> StepHealth {
         if let Some(i) = action.iter().position(|a| !a.is_finite())
             && self.blown.is_none()
@@ -261,10 +264,10 @@ impl World {
             return self.mark(BlowUp::NonFinite);
         }
         let scaled: JointArray = std::array::from_fn(|i| self.cfg.action_scale * action[i]);
-        self.substeps(self.cfg.decimation, |w, q, qd, tau, tau_raw| {
+        self.substeps(self.cfg.decimation, |w| {
             w.delay.push(scaled);
             let target = *w.delay.delayed(w.params.action_delay);
-            w.gains.torques(&w.params, &target, q, qd, tau, tau_raw);
+            w.gains.drives(&w.params, &target)
         })
     }
 
@@ -277,21 +280,24 @@ impl World {
             tracing::warn!("non-finite motor command");
             return self.mark(BlowUp::NonFinite);
         }
-        self.substeps(substeps, |w, q, qd, tau, tau_raw| {
-            for j in 0..NUM_JOINTS {
-                let raw = cmd.kp[j] * (cmd.q[j] - q[j]) + cmd.kd[j] * (cmd.dq[j] - qd[j]) + cmd.tau[j];
-                tau_raw[j] = raw;
-                tau[j] = raw.clamp(-w.gains.effort[j], w.gains.effort[j]);
-            }
+        self.substeps(substeps, |_| {
+            std::array::from_fn(|j| JointDrive {
+                kp: cmd.kp[j],
+                kd: cmd.kd[j],
+                gain: 1.0,
+                target: cmd.q[j],
+                target_velocity: cmd.dq[j],
+                feedforward: cmd.tau[j],
+            })
         })
     }
 
-    /// Runs `n` physics substeps, each with the torques `torques(world, q, q̇, τ, τ_raw)` writes,
-    /// checking the state before each and the contacts after the last.
+    /// Runs `n` physics substeps, each with the joint drives `drives(world)` returns, checking the
+    /// state before each and the contacts after the last.
     fn substeps(
         &mut self,
         n: usize,
-        mut torques: impl FnMut(&mut Self, &JointArray, &JointArray, &mut JointArray, &mut JointArray),
+        mut drives: impl FnMut(&mut Self) -> [JointDrive; NUM_JOINTS],
     ) -> StepHealth {
         if let Some(b) = self.blown {
             return StepHealth::BlownUp(b);
@@ -302,16 +308,18 @@ impl World {
                 return self.mark(b);
             }
             let (q, qd) = self.joint_state();
-            let mut tau = [0.0; NUM_JOINTS];
-            let mut tau_raw = [0.0; NUM_JOINTS];
-            torques(self, &q, &qd, &mut tau, &mut tau_raw);
-            self.tau_raw = tau_raw;
-            self.apply_torques(&tau);
+            let drive = drives(self);
+            let tau_raw: JointArray = std::array::from_fn(|j| drive[j].torque(q[j], qd[j]));
+            let mut tau: JointArray =
+                std::array::from_fn(|j| tau_raw[j].clamp(-self.gains.effort[j], self.gains.effort[j]));
+            let implicit = match self.cfg.pd_integration {
+                PdIntegration::Explicit => {
+                    self.apply_torques(&tau);
+                    None
+                }
+                PdIntegration::Implicit => Some(self.hand_drives_to_the_solver(&drive, &tau_raw, &tau)),
+            };
             self.apply_assist();
-            for (m, t) in self.max_abs_tau.iter_mut().zip(&tau) {
-                *m = m.max(t.abs());
-            }
-            self.tau = tau;
             let physics = &mut self.physics;
             if catch_unwind(AssertUnwindSafe(|| physics.step())).is_err() {
                 self.rebuild();
@@ -320,11 +328,53 @@ impl World {
             if !self.physics.quarantine().is_empty() {
                 return self.mark(BlowUp::NonFinite);
             }
+            let mut tau_raw = tau_raw;
+            if let Some(unclipped) = implicit {
+                // The implicit law acted at the end of the substep: report what it applied.
+                let (q1, qd1) = self.joint_state();
+                for j in (0..NUM_JOINTS).filter(|&j| unclipped[j]) {
+                    tau_raw[j] = drive[j].torque(q1[j], qd1[j]);
+                    tau[j] = tau_raw[j];
+                }
+            }
+            for (m, t) in self.max_abs_tau.iter_mut().zip(&tau) {
+                *m = m.max(t.abs());
+            }
+            self.tau = tau;
+            self.tau_raw = tau_raw;
         }
         if let Some(b) = self.check_before_substep().or_else(|| self.deepest_penetration()) {
             return self.mark(b);
         }
         StepHealth::Ok
+    }
+
+    /// Implicit integration of the drives for the next substep: each joint whose start-of-substep
+    /// torque `tau_raw` is within its effort limit gets the law's stiffness as a rapier joint
+    /// spring (rest at the target) and its damping added to the passive damping, and only the
+    /// state-free part as an explicit torque; a saturated joint gets no spring and the clipped
+    /// torque `clipped`. Returns which joints are integrated implicitly.
+    fn hand_drives_to_the_solver(
+        &mut self,
+        drive: &[JointDrive; NUM_JOINTS],
+        tau_raw: &JointArray,
+        clipped: &JointArray,
+    ) -> [bool; NUM_JOINTS] {
+        let implicit: [bool; NUM_JOINTS] = std::array::from_fn(|j| tau_raw[j].abs() <= self.gains.effort[j]);
+        let explicit: JointArray =
+            std::array::from_fn(|j| if implicit[j] { drive[j].state_free_torque() } else { clipped[j] });
+        self.apply_torques(&explicit);
+        let (link_ids, dofs, passive) = (&self.robot.link_ids, self.robot.dofs, self.robot.passive_damping);
+        if let Some(mb) = self.physics.multibody_joints.get_multibody_mut(self.robot.multibody) {
+            for j in 0..NUM_JOINTS {
+                let (k, c) = if implicit[j] { drive[j].stiffness_damping() } else { (0.0, 0.0) };
+                if let Some(link) = mb.link_mut(link_ids[j + 1]) {
+                    link.joint.set_spring(REVOLUTE_AXIS, k, drive[j].target);
+                }
+                mb.damping_mut()[dofs[j]] = passive[j] + c;
+            }
+        }
+        implicit
     }
 
     fn mark(&mut self, b: BlowUp) -> StepHealth {
