@@ -112,6 +112,16 @@ impl EstimatorConfig {
     }
 }
 
+/// A static object's estimate `object` stood upright: its heading kept and its roll and pitch
+/// removed, the centre placed so that its tag (at `tag_in_object` on it) stays where the estimate
+/// put it. An object that stands on the floor does not tilt: the tilt of a pose computed from a
+/// single tag is the detection's error, levered up by the tag's distance from the centre.
+pub fn stand_upright(object: &Pose, tag_in_object: &Pose) -> Pose {
+    let tag = object.translation.vector + object.rotation * tag_in_object.translation.vector;
+    let rotation = physhsi_math::heading_quat(&object.rotation);
+    pose_from(tag - rotation * tag_in_object.translation.vector, rotation)
+}
+
 /// The last detection with the camera pose and odometry at its image time.
 #[derive(Debug, Clone, Copy)]
 struct FineAnchor {

@@ -222,3 +222,24 @@ fn state_names_parse_back_and_nothing_else_does() {
     assert_eq!(EstimateState::from_name(""), None);
     assert_eq!(EstimateState::from_name("Fine"), None);
 }
+
+/// A static object's estimate tilted 0.3 rad about its x axis: stood upright it keeps its
+/// heading, loses its tilt, and its tag stays exactly where the estimate had it.
+#[test]
+fn standing_an_estimate_upright_keeps_the_heading_and_the_tags_position() {
+    use physhsi_perception::estimator::stand_upright;
+    let tag_in_object = pose_from(Vector3::new(0.2, 0.0, -0.2), yaw(90.0));
+    let level = pose_from(Vector3::new(1.0, 0.5, 0.4), yaw(30.0));
+    let tilted = pose_from(
+        level.translation.vector,
+        level.rotation * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), 0.3),
+    );
+    let upright = stand_upright(&tilted, &tag_in_object);
+    let tag = |object: &Pose| (object * tag_in_object).translation.vector;
+    assert!((tag(&upright) - tag(&tilted)).norm() < 1e-6, "the tag stays put");
+    assert!(upright.rotation.angle_to(&level.rotation) < 1e-6, "only the heading is left");
+    assert!(position_error(&upright, &tilted) > 0.05, "the centre moves (0.3 rad × 0.28 m)");
+    // A level estimate is unchanged.
+    let same = stand_upright(&level, &tag_in_object);
+    assert!(position_error(&same, &level) < 1e-6 && same.rotation.angle_to(&level.rotation) < 1e-6);
+}

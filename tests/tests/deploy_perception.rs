@@ -107,3 +107,65 @@ fn a_chair_too_close_for_its_tag_to_be_in_view_stays_coarse() {
     let (world, s) = scene(&model, 0.9, std::f32::consts::PI);
     assert_eq!(errors(&localize(&world, &s, 1.5, 3).0, &s).0, EstimateState::Fine);
 }
+
+/// The robot's pelvis at the origin turned to `yaw`, and its torso as the held pose has it
+/// relative to the pelvis, turned a further 0.15 rad about the waist (so the camera is not where
+/// a neutral waist would put it).
+fn turned(s: &Snapshot, yaw: f32) -> (Pose, Pose) {
+    let pelvis = Pose::new(s.base.pos, yaw_quat(yaw) * s.base.rot).to_isometry();
+    let start = Pose::new(s.base.pos, s.base.rot).to_isometry();
+    let torso_rel = start.inverse() * s.links.torso.to_isometry();
+    let waist = nalgebra::Isometry3::rotation(nalgebra::Vector3::z() * 0.15);
+    (Pose::from_isometry(&pelvis), Pose::from_isometry(&(pelvis * waist * torso_rel)))
+}
+
+/// The sensor log of an episode re-runs offline to the node's own estimate: the G1 sees the
+/// chair's tag for 1.2 s with its waist turned, then turns away (frames without an image follow,
+/// and the estimate is propagated). `physhsi perception replay --object chair` on the log must
+/// end where the node ended (same state; the same chair pose within 0.1 mm and 0.1 mrad), and the
+/// log holds one camera pose per frame the node took and one image per frame rendered.
+#[test]
+fn a_rehearsals_sensor_log_replays_to_the_nodes_estimate() {
+    use physhsi_record::messages::{FrameTransform, RawImage};
+    use physhsi_record::{RecordingReader, topics};
+    use physhsi_sensors::replay::{ReplayArgs, replay};
+    let Some(model) = model() else { return };
+    let (world, s) = scene(&model, 1.2, std::f32::consts::PI);
+    let dir = tempfile::tempdir().unwrap();
+    let mut sensors = SimSensors::new(&PerceptionConfig::default(), 5).unwrap();
+    sensors.start(&world, &s, &["chair".to_string()]).unwrap();
+    sensors.record_inputs(dir.path().to_path_buf()).unwrap();
+    for k in 0..100 {
+        let t = k as f32 * 0.02;
+        let (pelvis, torso) = turned(&s, if t < 1.2 { 0.0 } else { 1.5 * (t - 1.2) });
+        sensors.step(0.02, &pelvis, &torso).unwrap();
+    }
+    let node = sensors.localization(Duration::ZERO).unwrap().unwrap();
+    let (frames, rendered, detections) = sensors.counts();
+    sensors.finish_recording().unwrap();
+    let chair = node.objects.iter().find(|o| o.name == "chair").unwrap();
+    assert_eq!(chair.estimate, Some(EstimateState::Propagated), "turned away at the end");
+    assert!(detections > 5 && rendered < frames, "{frames} frames, {rendered} rendered, {detections} seen");
+
+    let log = dir.path().join("perception_001.mcap");
+    let reader = RecordingReader::open(&log).unwrap();
+    assert_eq!(
+        reader.messages::<FrameTransform>(topics::CAMERA_POSE_IN_BASE).unwrap().count() as u64,
+        frames
+    );
+    assert_eq!(reader.messages::<RawImage>(topics::CAMERA_IMAGE).unwrap().count() as u64, rendered);
+    let out = dir.path().join("estimates.mcap");
+    let args = ReplayArgs::parse(&log, &["--object", "chair", "--out", out.to_str().unwrap()]).unwrap();
+    let estimates = replay(&args).unwrap();
+    let (_, last) = estimates.last().unwrap();
+    assert_eq!(last.state, EstimateState::Propagated);
+    assert!(estimates.iter().any(|(_, e)| e.state == EstimateState::Fine));
+    let replayed = node.pelvis.to_isometry() * last.pose;
+    let (node_pose, replayed) = (chair.pose.to_isometry(), Pose::from_isometry(&replayed));
+    let dp = (replayed.pos - chair.pose.pos).norm();
+    let da = replayed.rot.angle_to(&node_pose.rotation);
+    assert!(dp < 1e-4 && da < 1e-4, "replay {:?} vs node {:?}: {dp} m, {da} rad", replayed, chair.pose);
+    // A log is named for its object: any other name says which ones it tracks.
+    let e = replay(&ReplayArgs { object: Some("bed".into()), ..args }).unwrap_err().to_string();
+    assert!(e.contains("bed") && e.contains("chair"), "{e}");
+}

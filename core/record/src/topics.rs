@@ -13,6 +13,11 @@ pub const CAMERA_IMAGE: &str = "/camera/image";
 pub const CAMERA_IMAGE_COMPRESSED: &str = "/camera/image/compressed";
 /// Head-camera calibration (`foxglove.CameraCalibration`).
 pub const CAMERA_CALIBRATION: &str = "/camera/calibration";
+/// The head camera's pose in the base frame when each frame was taken (`foxglove.FrameTransform`,
+/// `pelvis` → `camera`).
+pub const CAMERA_POSE_IN_BASE: &str = "/camera/pose_in_base";
+/// The objects a perception node tracks: tag, coarse position, tag placement (JSON, once).
+pub const PERCEPTION_OBJECTS: &str = "/perception/objects";
 /// Robot odometry (`foxglove.Odometry`).
 pub const ODOMETRY: &str = "/odometry";
 /// The object estimate of the localization module, in the base frame (`foxglove.PoseInFrame`).

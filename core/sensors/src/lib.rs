@@ -7,6 +7,8 @@
 //! * [`rig`]: torso and camera geometry on the base, and the "can this frame contain the tag"
 //!   test;
 //! * [`study`]: the paper's localization study (§VI-B) in simulation;
+//! * [`sensor_log`]: a perception node's inputs (odometry, camera frames, tracked objects) as
+//!   MCAP;
 //! * [`replay`]: the estimator run offline on a recorded MCAP log;
 //! * [`bench`]: `physhsi bench perception` (kornia against the AprilTag C library);
 //! * [`cli`]: the `physhsi perception …` subcommands.
@@ -20,4 +22,5 @@ pub mod render;
 pub mod replay;
 pub mod rig;
 pub mod scene;
+pub mod sensor_log;
 pub mod study;

@@ -2,29 +2,41 @@
 //!
 //! Input (Foxglove schemas, the topic names of `physhsi_record::topics` by default):
 //! * head-camera images, `foxglove.RawImage` with `mono8`/`8UC1` pixels;
-//! * odometry, `foxglove.Odometry`: the pose of the base (pelvis) in the odometry frame. The
-//!   first sample defines `b_0`: every pose is re-expressed relative to it, so the coarse
-//!   position is given in the base frame at the first odometry message;
+//! * odometry, `foxglove.Odometry`: the pose of the base (pelvis) in the odometry frame;
 //! * optionally a `foxglove.CameraCalibration` (the first one is used; otherwise the D455
-//!   defaults).
+//!   defaults);
+//! * optionally, as a sensor log has them ([`crate::sensor_log`]), the camera's pose in the base
+//!   for every frame (`/camera/pose_in_base`; a frame there without an image is one without a
+//!   detection) and the tracked objects (`/perception/objects`).
 //!
-//! Message timestamps are used when present, else the MCAP log time. The camera pose in the base
-//! comes from the mount (paper or release) on `torso_link` with the waist joints at zero; a log
-//! with joint states would need forward kinematics here (not done yet).
+//! What to track: `--object <name>` takes an object of the log's `/perception/objects` (its tag,
+//! the operator's coarse position in the odometry frame, where its tag sits on it, whether it is
+//! dynamic) and reproduces the node that wrote the log: the same estimator, its estimates of a
+//! static object stood upright as the node stands them. `--coarse x,y,z` instead tracks the tag
+//! `--tag-id` itself from a coarse position given in the base frame at the first odometry
+//! message (every odometry pose is then re-expressed relative to that first one).
+//!
+//! Messages are taken in the order they reached the node (their MCAP log time; odometry before
+//! a frame at the same time), stamped with their header time when present, else the log time.
+//! Without camera poses in the log the camera sits on the mount (paper or release) on
+//! `torso_link` with the waist joints at zero.
 //!
 //! Output: an MCAP with the estimate after every odometry message, as `foxglove.PoseInFrame` in
 //! the `pelvis` frame on `/perception/object_estimate` and as JSON (`state`, `age_s`, position,
 //! xyzw orientation) on `/perception/object_estimate/state`.
 
 use crate::rig::torso_in_base_neutral;
+use crate::sensor_log::{OBJECTS_SCHEMA, ObjectsRecord};
 use anyhow::Context;
 use nalgebra::Vector3;
 use physhsi_perception::camera::{CameraMount, PinholeCamera};
 use physhsi_perception::detect::{DetectorBackend, GrayImage, TagDetector};
-use physhsi_perception::estimator::{CoarseToFineEstimator, EstimatorConfig, ObjectEstimate, ObjectMotion};
+use physhsi_perception::estimator::{
+    CoarseToFineEstimator, EstimateState, EstimatorConfig, ObjectEstimate, ObjectMotion, stand_upright,
+};
 use physhsi_perception::odometry::OdometrySample;
 use physhsi_perception::se3::{Pose, relative};
-use physhsi_record::messages::{CameraCalibration, Odometry, RawImage};
+use physhsi_record::messages::{CameraCalibration, FrameTransform, Odometry, RawImage};
 use physhsi_record::{JsonSchema, Mono8Image, PinholeIntrinsics, Recorder, RecordingReader, Time, topics};
 use std::path::{Path, PathBuf};
 
@@ -36,21 +48,26 @@ pub const BASE_FRAME: &str = "pelvis";
 /// Options of `physhsi perception replay`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ReplayArgs {
-    /// The recorded log (MCAP).
+    /// The recorded log (MCAP). Its argument id is not `log`: that is the global `--log` filter
+    /// of the `physhsi` command line, and sharing it made clap panic on every replay.
+    #[arg(id = "recording", value_name = "LOG")]
     pub log: PathBuf,
     /// Where to write the estimates (default: `<log>.estimates.mcap`).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Coarse object position in the base frame at the first odometry message, "x,y,z" metres.
+    /// Track this object of the log's `/perception/objects` as the node that wrote it did.
+    #[arg(long, required_unless_present = "coarse", conflicts_with_all = ["coarse", "tag_id", "tag_size", "dynamic"])]
+    pub object: Option<String>,
+    /// Coarse tag position in the base frame at the first odometry message, "x,y,z" metres.
     #[arg(long, value_parser = parse_vec3)]
-    pub coarse: Vector3<f32>,
-    /// The object's tag36h11 id.
+    pub coarse: Option<Vector3<f32>>,
+    /// The tag's tag36h11 id (with `--coarse`).
     #[arg(long, default_value_t = 0)]
     pub tag_id: u32,
-    /// Edge of the tag's black square (metres).
+    /// Edge of the tag's black square (metres; with `--coarse`).
     #[arg(long, default_value_t = 0.15)]
     pub tag_size: f32,
-    /// The object can be carried (masked within ε when out of view).
+    /// The object can be carried (masked within ε when out of view; with `--coarse`).
     #[arg(long)]
     pub dynamic: bool,
     /// Release values: 49.3° mount, ε = 0.65 m.
@@ -65,6 +82,21 @@ pub struct ReplayArgs {
     /// Calibration topic (optional in the log).
     #[arg(long, default_value = topics::CAMERA_CALIBRATION)]
     pub calibration_topic: String,
+}
+
+impl ReplayArgs {
+    /// The arguments of `physhsi perception replay <log> <options…>`, every option not given at
+    /// its command-line default; the error is clap's usage message.
+    pub fn parse(log: &Path, options: &[&str]) -> Result<Self, clap::Error> {
+        #[derive(clap::Parser)]
+        struct Replay {
+            #[command(flatten)]
+            args: ReplayArgs,
+        }
+        let log = log.as_os_str().to_owned();
+        let argv = ["replay".into(), log].into_iter().chain(options.iter().map(|o| o.into()));
+        <Replay as clap::Parser>::try_parse_from(argv).map(|r| r.args)
+    }
 }
 
 /// Parses "x,y,z" into a vector.
@@ -94,56 +126,99 @@ pub struct EstimateRecord {
 
 const RECORD_SCHEMA: &str = r#"{"type":"object","properties":{"stamp_s":{"type":"number"},"state":{"type":"string","enum":["coarse","fine","propagated","masked"]},"age_s":{"type":"number"},"position_m":{"type":"array","items":{"type":"number"},"minItems":3,"maxItems":3},"orientation_xyzw":{"type":"array","items":{"type":"number"},"minItems":4,"maxItems":4}},"required":["stamp_s","state","age_s","position_m","orientation_xyzw"]}"#;
 
+/// One input as the node took it.
 enum Event {
-    Odometry(f64, Pose),
-    Image(f64, GrayImage),
+    Odometry { stamp: f64, pose: Pose },
+    Frame { stamp: f64, camera_in_base: Pose, image: Option<GrayImage> },
 }
 
-impl Event {
-    fn stamp(&self) -> f64 {
-        match self {
-            Self::Odometry(t, _) | Self::Image(t, _) => *t,
-        }
-    }
+/// An input and when it reached the node.
+struct Arrival {
+    at: f64,
+    event: Event,
 }
 
 fn stamp_of(header: Option<&physhsi_record::messages::Timestamp>, log_time: Time) -> f64 {
     header.map_or(log_time, Time::from_foxglove).as_secs_f64()
 }
 
-/// Reads the log's odometry and images as one time-ordered event list, and its calibration.
-fn read_log(args: &ReplayArgs) -> anyhow::Result<(Vec<Event>, Option<PinholeCamera>)> {
+/// What a log holds for the replay.
+struct Log {
+    /// Odometry and frames in arrival order.
+    arrivals: Vec<Arrival>,
+    calibration: Option<PinholeCamera>,
+    /// The first odometry pose (the frame `--coarse` is given in).
+    first_odometry: Pose,
+}
+
+/// Reads the log's odometry and frames in arrival order; without camera poses in the log each
+/// image is a frame taken from `mount_in_base`.
+fn read_log(args: &ReplayArgs, mount_in_base: &Pose) -> anyhow::Result<Log> {
     let reader = RecordingReader::open(&args.log)
         .with_context(|| format!("cannot read the log {}", args.log.display()))?;
-    let mut events = Vec::new();
+    let has = |topic: &str| reader.channels().iter().any(|c| c.topic == topic);
+    let mut arrivals = Vec::new();
     let mut first: Option<Pose> = None;
     for m in reader.messages::<Odometry>(&args.odometry_topic)? {
         let m = m?;
         let sample = physhsi_record::OdometrySample::from_foxglove(&m.message)?;
-        let base_0 = *first.get_or_insert(sample.pose);
-        let t = stamp_of(m.message.timestamp.as_ref(), m.log_time);
-        events.push(Event::Odometry(t, relative(&base_0, &sample.pose)));
+        first.get_or_insert(sample.pose);
+        let stamp = stamp_of(m.message.timestamp.as_ref(), m.log_time);
+        arrivals.push(Arrival {
+            at: m.log_time.as_secs_f64(),
+            event: Event::Odometry { stamp, pose: sample.pose },
+        });
     }
-    for m in reader.messages::<RawImage>(&args.image_topic)? {
-        let m = m?;
-        let image = Mono8Image::from_raw_image(&m.message)?;
-        let t = stamp_of(m.message.timestamp.as_ref(), m.log_time);
-        events.push(Event::Image(t, GrayImage::new(image.width, image.height, image.pixels)?));
-    }
-    if first.is_none() {
+    let Some(first_odometry) = first else {
         anyhow::bail!(
             "{}: no odometry on `{}`; the estimator needs odometry",
             args.log.display(),
             args.odometry_topic
         );
+    };
+    let mut images = std::collections::BTreeMap::new();
+    if has(&args.image_topic) {
+        for m in reader.messages::<RawImage>(&args.image_topic)? {
+            let m = m?;
+            let image = Mono8Image::from_raw_image(&m.message)?;
+            let stamp = m.message.timestamp.as_ref().map_or(m.log_time, Time::from_foxglove);
+            images.insert(stamp, (m.log_time, GrayImage::new(image.width, image.height, image.pixels)?));
+        }
     }
-    // Odometry before images at equal stamps, then by time (stable).
-    events.sort_by(|a, b| {
-        a.stamp()
-            .total_cmp(&b.stamp())
-            .then_with(|| matches!(a, Event::Image(..)).cmp(&matches!(b, Event::Image(..))))
+    if has(topics::CAMERA_POSE_IN_BASE) {
+        for m in reader.messages::<FrameTransform>(topics::CAMERA_POSE_IN_BASE)? {
+            let m = m?;
+            let camera_in_base = physhsi_record::Transform::from_foxglove(&m.message)?.pose();
+            let stamp = m.message.timestamp.as_ref().map_or(m.log_time, Time::from_foxglove);
+            let image = images.remove(&stamp).map(|(_, image)| image);
+            let event = Event::Frame { stamp: stamp.as_secs_f64(), camera_in_base, image };
+            arrivals.push(Arrival { at: m.log_time.as_secs_f64(), event });
+        }
+        if let Some((stamp, _)) = images.first_key_value() {
+            anyhow::bail!(
+                "{}: the image stamped {} s on `{}` has no camera pose on `{}`",
+                args.log.display(),
+                stamp.as_secs_f64(),
+                args.image_topic,
+                topics::CAMERA_POSE_IN_BASE
+            );
+        }
+    } else {
+        for (stamp, (at, image)) in images {
+            let event = Event::Frame {
+                stamp: stamp.as_secs_f64(),
+                camera_in_base: *mount_in_base,
+                image: Some(image),
+            };
+            arrivals.push(Arrival { at: at.as_secs_f64(), event });
+        }
+    }
+    // In arrival order, odometry before a frame that arrived at the same time (stable).
+    arrivals.sort_by(|a, b| {
+        a.at.total_cmp(&b.at)
+            .then_with(|| matches!(a.event, Event::Frame { .. }).cmp(&matches!(b.event, Event::Frame { .. })))
     });
-    let calibration = if reader.channels().iter().any(|c| c.topic == args.calibration_topic) {
+    let calibration = if has(&args.calibration_topic) {
         reader
             .messages::<CameraCalibration>(&args.calibration_topic)?
             .next()
@@ -164,7 +239,75 @@ fn read_log(args: &ReplayArgs) -> anyhow::Result<(Vec<Event>, Option<PinholeCame
     } else {
         None
     };
-    Ok((events, calibration))
+    Ok(Log { arrivals, calibration, first_odometry })
+}
+
+/// What the replay tracks, resolved from the arguments and the log.
+struct Target {
+    tag_id: u32,
+    tag_size: f32,
+    motion: ObjectMotion,
+    /// The coarse position, in the frame the odometry poses are fed in.
+    coarse: Vector3<f32>,
+    /// The tag's pose on the object (identity: the tag itself is tracked).
+    tag_in_object: Pose,
+    /// Whether estimates are stood upright (a static object of a sensor log).
+    upright: bool,
+    /// The estimator's start time.
+    start: f64,
+    /// Every odometry pose is fed as `reframe⁻¹ · pose`.
+    reframe: Pose,
+}
+
+fn target(args: &ReplayArgs, log: &Log) -> anyhow::Result<Target> {
+    let first_stamp = log.arrivals.iter().map(|a| match a.event {
+        Event::Odometry { stamp, .. } | Event::Frame { stamp, .. } => stamp,
+    });
+    let start = first_stamp.fold(f64::INFINITY, f64::min);
+    match (&args.object, args.coarse) {
+        (Some(name), _) => {
+            let reader = RecordingReader::open(&args.log)?;
+            anyhow::ensure!(
+                reader.channels().iter().any(|c| c.topic == topics::PERCEPTION_OBJECTS),
+                "{}: --object {name}: the log has no `{}` (only a sensor log does); give --coarse instead",
+                args.log.display(),
+                topics::PERCEPTION_OBJECTS
+            );
+            let records =
+                reader.json_messages::<ObjectsRecord>(topics::PERCEPTION_OBJECTS, Some(OBJECTS_SCHEMA))?;
+            let mut names = Vec::new();
+            for record in records {
+                for o in record?.message.objects {
+                    if &o.name == name {
+                        let motion = if o.dynamic { ObjectMotion::Dynamic } else { ObjectMotion::Static };
+                        return Ok(Target {
+                            tag_id: o.tag_id,
+                            tag_size: o.tag_size_m,
+                            motion,
+                            coarse: Vector3::from(o.coarse_in_odometry),
+                            tag_in_object: o.tag_in_object(),
+                            upright: !o.dynamic,
+                            start: o.start_s,
+                            reframe: Pose::identity(),
+                        });
+                    }
+                    names.push(o.name);
+                }
+            }
+            anyhow::bail!("{}: --object {name}: the log tracks {names:?}", args.log.display())
+        }
+        (None, Some(coarse)) => Ok(Target {
+            tag_id: args.tag_id,
+            tag_size: args.tag_size,
+            motion: if args.dynamic { ObjectMotion::Dynamic } else { ObjectMotion::Static },
+            coarse,
+            tag_in_object: Pose::identity(),
+            upright: false,
+            start: if start.is_finite() { start } else { 0.0 },
+            reframe: log.first_odometry,
+        }),
+        (None, None) => anyhow::bail!("perception replay: give --object <name> or --coarse x,y,z"),
+    }
 }
 
 /// The default output path: `<log>.estimates.mcap` next to the log.
@@ -174,43 +317,48 @@ pub fn default_output(log: &Path) -> PathBuf {
 
 /// Runs the replay and returns the estimates written (stamp, estimate).
 pub fn replay(args: &ReplayArgs) -> anyhow::Result<Vec<(f64, ObjectEstimate)>> {
-    let (events, calibration) = read_log(args)?;
-    let camera = calibration.unwrap_or_else(PinholeCamera::d455);
     let mount = if args.official { CameraMount::release() } else { CameraMount::paper() };
-    let camera_in_base = mount.camera_in_base(&torso_in_base_neutral());
-    let motion = if args.dynamic { ObjectMotion::Dynamic } else { ObjectMotion::Static };
+    let log = read_log(args, &mount.camera_in_base(&torso_in_base_neutral()))?;
+    let target = target(args, &log)?;
+    let camera = log.calibration.unwrap_or_else(PinholeCamera::d455);
     let config = if args.official {
-        EstimatorConfig::release(motion, Pose::identity())
+        EstimatorConfig::release(target.motion, target.tag_in_object)
     } else {
-        EstimatorConfig::paper(motion, Pose::identity())
+        EstimatorConfig::paper(target.motion, target.tag_in_object)
     };
-    let start = events.first().map_or(0.0, Event::stamp);
-    let mut estimator = CoarseToFineEstimator::new(config, args.coarse, start)?;
-    let mut detector = TagDetector::new(DetectorBackend::Kornia, camera, args.tag_size)?;
+    let mut estimator = CoarseToFineEstimator::new(config, target.coarse, target.start)?;
+    let mut detector = TagDetector::new(DetectorBackend::Kornia, camera, target.tag_size)?;
     let out = args.out.clone().unwrap_or_else(|| default_output(&args.log));
     let mut rec = Recorder::create(&out).with_context(|| format!("cannot create {}", out.display()))?;
     let schema = JsonSchema::new("physhsi.ObjectEstimate", RECORD_SCHEMA)?;
     let mut written = Vec::new();
-    for event in events {
-        match event {
-            Event::Image(t, image) => {
-                let found = detector.detect(&image)?.into_iter().find(|d| d.id == args.tag_id);
-                estimator.push_frame(t, &camera_in_base, found.as_ref().map(|d| &d.tag_in_camera))?;
+    for arrival in log.arrivals {
+        match arrival.event {
+            Event::Frame { stamp, camera_in_base, image } => {
+                let found = match image {
+                    Some(image) => detector.detect(&image)?.into_iter().find(|d| d.id == target.tag_id),
+                    None => None,
+                };
+                estimator.push_frame(stamp, &camera_in_base, found.as_ref().map(|d| &d.tag_in_camera))?;
             }
-            Event::Odometry(t, pose) => {
-                estimator.push_odometry(OdometrySample::new(t, pose)?)?;
-                let e = estimator.estimate(t)?;
-                let time = Time::from_secs_f64(t)?;
+            Event::Odometry { stamp, pose } => {
+                let base = relative(&target.reframe, &pose);
+                estimator.push_odometry(OdometrySample::new(stamp, base)?)?;
+                let mut e = estimator.estimate(stamp)?;
+                if target.upright && e.state != EstimateState::Masked {
+                    e.pose = base.inverse() * stand_upright(&(base * e.pose), &target.tag_in_object);
+                }
+                let time = Time::from_secs_f64(stamp)?;
                 rec.pose(topics::OBJECT_ESTIMATE, time, BASE_FRAME, &e.pose)?;
                 let record = EstimateRecord {
-                    stamp_s: t,
+                    stamp_s: stamp,
                     state: e.state.name().to_owned(),
                     age_s: e.age,
                     position_m: e.pose.translation.vector.into(),
                     orientation_xyzw: physhsi_math::quat_to_xyzw(&e.pose.rotation),
                 };
                 rec.log_json(STATE_TOPIC, time, &schema, &record)?;
-                written.push((t, e));
+                written.push((stamp, e));
             }
         }
     }

@@ -80,7 +80,8 @@ fn replay_switches_from_coarse_to_fine_and_writes_foxglove_estimates() {
     let args = ReplayArgs {
         log: log.clone(),
         out: Some(dir.path().join("estimates.mcap")),
-        coarse: truth_b0 + Vector3::new(0.0, 0.3, 0.0),
+        object: None,
+        coarse: Some(truth_b0 + Vector3::new(0.0, 0.3, 0.0)),
         tag_id: TAG_ID,
         tag_size: TAG_SIZE,
         dynamic: false,
@@ -92,7 +93,7 @@ fn replay_switches_from_coarse_to_fine_and_writes_foxglove_estimates() {
     let estimates = replay(&args).unwrap();
     assert_eq!(estimates.len(), 61);
     let first = &estimates[0].1;
-    assert!((first.pose.translation.vector - args.coarse).norm() < 1e-4, "starts coarse");
+    assert!((first.pose.translation.vector - args.coarse.unwrap()).norm() < 1e-4, "starts coarse");
 
     let reader = RecordingReader::open(dir.path().join("estimates.mcap")).unwrap();
     let records: Vec<EstimateRecord> = reader
@@ -127,18 +128,7 @@ fn replay_of_a_log_without_odometry_says_what_is_missing() {
     let mut rec = Recorder::create(&log).unwrap();
     rec.mono8_image(topics::CAMERA_IMAGE, Time::ZERO, "camera", 2, 1, &[0, 0]).unwrap();
     rec.finish().unwrap();
-    let args = ReplayArgs {
-        log,
-        out: None,
-        coarse: Vector3::zeros(),
-        tag_id: 0,
-        tag_size: 0.15,
-        dynamic: false,
-        official: false,
-        image_topic: topics::CAMERA_IMAGE.to_owned(),
-        odometry_topic: topics::ODOMETRY.to_owned(),
-        calibration_topic: topics::CAMERA_CALIBRATION.to_owned(),
-    };
+    let args = ReplayArgs::parse(&log, &["--coarse", "0,0,0"]).unwrap();
     let err = format!("{:#}", replay(&args).unwrap_err());
     assert!(err.contains("/odometry"), "{err}");
 }

@@ -248,3 +248,39 @@ fn list_tasks() -> anyhow::Result<()> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn the_command_line_definition_is_consistent() {
+        Cli::command().debug_assert();
+    }
+
+    /// A positional argument that shared the global `--log`'s id made clap panic on every
+    /// `perception replay`.
+    #[test]
+    fn perception_replay_parses_next_to_the_global_log_filter() {
+        let cli = Cli::try_parse_from([
+            "physhsi",
+            "--log",
+            "warn",
+            "perception",
+            "replay",
+            "episode.mcap",
+            "--object",
+            "chair",
+        ])
+        .unwrap();
+        assert_eq!(cli.log, "warn");
+        let Command::Perception(physhsi_sensors::cli::PerceptionCommand::Replay(args)) = cli.command else {
+            panic!("parsed as {:?}", cli.command)
+        };
+        assert_eq!(args.log, std::path::PathBuf::from("episode.mcap"));
+        assert_eq!(args.object.as_deref(), Some("chair"));
+        let e = Cli::try_parse_from(["physhsi", "perception", "replay", "episode.mcap"]).unwrap_err();
+        assert!(e.to_string().contains("--object"), "{e}");
+    }
+}

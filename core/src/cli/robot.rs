@@ -48,6 +48,10 @@ pub struct SimArgs {
     /// Where to write the graded episodes (JSON).
     #[arg(long)]
     pub report: Option<PathBuf>,
+    /// Write each episode's perception inputs to sensor logs in this folder
+    /// (`perception_<episode>.mcap`; `physhsi perception replay --object <name>` re-runs them).
+    #[arg(long)]
+    pub record_perception: Option<PathBuf>,
 }
 
 /// Runs a `physhsi robot` command.
@@ -59,7 +63,11 @@ pub fn run(cmd: RobotCommand) -> anyhow::Result<()> {
     let settings = args.source.layers.settings(&*task, &task.evaluation_overrides(args.scenes))?;
     let assets = Assets::locate()?;
     let kit = DeployKit::new(&*task, &settings, &assets)?;
-    let robot = Arc::new(Mutex::new(kit.sim_robot(settings.learn.seed.wrapping_add(1000))?));
+    let mut sim = kit.sim_robot(settings.learn.seed.wrapping_add(1000))?;
+    if let Some(dir) = &args.record_perception {
+        sim.record_perception_inputs(dir)?;
+    }
+    let robot = Arc::new(Mutex::new(sim));
     let cfg = DdsConfig { domain_id: args.domain, interface: Some(args.interface.clone()) };
     tracing::info!(task = %args.source.task, interface = %args.interface, domain = args.domain, "simulated robot waiting for a controller");
     let episodes = args.episodes;
@@ -68,7 +76,8 @@ pub fn run(cmd: RobotCommand) -> anyhow::Result<()> {
             r.results().len() >= episodes && r.stop_acknowledged()
         })?;
     let (results, simulator) = {
-        let r = robot.lock().map_err(|_| anyhow::anyhow!("the simulated robot's lock is poisoned"))?;
+        let mut r = robot.lock().map_err(|_| anyhow::anyhow!("the simulated robot's lock is poisoned"))?;
+        r.finish_perception_log()?;
         (r.results().to_vec(), SimulatorCounters::of(&r))
     };
     let report = serde_json::json!({

@@ -75,6 +75,11 @@ pub struct PerceptionConfig {
     pub odometry_position_walk: f32,
     /// Yaw drift of the odometry (degrees/√s). 0.1 (an assumption).
     pub odometry_yaw_walk_deg: f32,
+    /// Write each rehearsal episode's perception inputs (odometry, camera frames with their
+    /// images, the tracked objects) to `<out>/perception/perception_<episode>.mcap`, which
+    /// `physhsi perception replay --object <name>` re-runs (`physhsi robot sim` takes
+    /// `--record-perception <dir>` instead). false: an image is 300 kB, about 20 MB per episode.
+    pub record_inputs: bool,
 }
 
 impl Default for PerceptionConfig {
@@ -89,12 +94,17 @@ impl Default for PerceptionConfig {
             odometry_latency_s: 0.03,
             odometry_position_walk: 0.01,
             odometry_yaw_walk_deg: 0.1,
+            record_inputs: false,
         }
     }
 }
 
 impl PerceptionConfig {
     fn validate(&self) -> anyhow::Result<()> {
+        anyhow::ensure!(
+            !(self.record_inputs && self.source == LocalizationSource::Truth),
+            "deploy.perception.record_inputs = true with source = \"truth\": the true localization has no sensor inputs to record; use source = \"camera\""
+        );
         check_positive([
             ("deploy.perception.camera_hz", self.camera_hz),
             ("deploy.perception.tag_size_m", self.tag_size_m),

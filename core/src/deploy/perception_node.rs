@@ -25,9 +25,9 @@
 
 use super::robot::{Localization, LocalizedObject};
 use crate::task::{EstimateState, Pose};
-use physhsi_math::{Vec3, heading_quat};
+use physhsi_math::Vec3;
 use physhsi_perception::detect::TagDetection;
-use physhsi_perception::estimator::{CoarseToFineEstimator, EstimatorConfig, ObjectMotion};
+use physhsi_perception::estimator::{CoarseToFineEstimator, EstimatorConfig, ObjectMotion, stand_upright};
 use physhsi_perception::odometry::OdometrySample;
 use std::time::Duration;
 
@@ -129,10 +129,11 @@ impl PerceptionNode {
             if estimate.state == EstimateState::Masked {
                 continue;
             }
-            let mut pose = Pose::from_isometry(&(pelvis * estimate.pose));
+            let mut pose = pelvis * estimate.pose;
             if object.motion == ObjectMotion::Static {
-                pose = upright(&pose, &object.tag_in_object);
+                pose = stand_upright(&pose, &object.tag_in_object.to_isometry());
             }
+            let pose = Pose::from_isometry(&pose);
             objects.push(LocalizedObject {
                 name: object.name.clone(),
                 pose,
@@ -144,19 +145,11 @@ impl PerceptionNode {
     }
 }
 
-/// A static object's pose `pose` stood upright: its orientation reduced to its heading, its
-/// centre moved so that the tag (`tag_in_object`) stays where `pose` has it.
-fn upright(pose: &Pose, tag_in_object: &Pose) -> Pose {
-    let tag_pos = pose.pos + pose.rot * tag_in_object.pos;
-    let rot = heading_quat(&pose.rot);
-    Pose::new(tag_pos - rot * tag_in_object.pos, rot)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use nalgebra::{Isometry3, Point2, UnitQuaternion, Vector3};
-    use physhsi_math::{Quat, heading};
+    use physhsi_math::{Quat, heading, heading_quat};
 
     /// A chair 1.2 m ahead of a camera at the base origin (optical frame = base frame for the
     /// test), its tag on the front face 0.2 m before and 0.22 m below its centre, detected with

@@ -237,6 +237,22 @@ impl SimRobot {
         Ok(())
     }
 
+    /// Writes the perception inputs of the episode under way and of every following one to
+    /// sensor logs in `dir` ([`SimSensors::record_inputs`]).
+    pub fn record_perception_inputs(&mut self, dir: &std::path::Path) -> anyhow::Result<()> {
+        match self.sensors.as_mut() {
+            Some(sensors) => sensors.record_inputs(dir.to_path_buf()),
+            None => anyhow::bail!(
+                "recording perception inputs needs deploy.perception.source = \"camera\" (the truth has none)"
+            ),
+        }
+    }
+
+    /// Closes the current episode's sensor log, if one is being written.
+    pub fn finish_perception_log(&mut self) -> anyhow::Result<()> {
+        self.sensors.as_mut().map_or(Ok(()), SimSensors::finish_recording)
+    }
+
     /// Localizations the perception chain failed to produce (each logged; the runtime sees
     /// no localization then).
     pub fn perception_failures(&self) -> u64 {

@@ -19,6 +19,11 @@
 //! reaches the node at `t + 1 / camera_hz` of simulated time (the estimator anchors it at `t`
 //! through the odometry). The node waits for the camera thread only if it is later than that,
 //! so the results are the same whatever the threads' speed.
+//!
+//! With [`SimSensors::record_inputs`] every episode's inputs to the node (odometry samples,
+//! frames with their camera poses and rendered images, the tracked objects) go to a sensor log
+//! (`physhsi_sensors::sensor_log`), `perception_<episode>.mcap`, which `physhsi perception
+//! replay --object <name>` re-runs to the same estimates.
 
 use super::config::PerceptionConfig;
 use super::perception_node::{PerceptionNode, TrackedObject};
@@ -27,17 +32,19 @@ use crate::task::{ObjectSnapshot, Pose, Snapshot};
 use nalgebra::{Isometry3, Vector3};
 use physhsi_math::Vec3;
 use physhsi_perception::camera::{CameraMount, PinholeCamera};
-use physhsi_perception::detect::{DetectorBackend, TagDetection, TagDetector};
+use physhsi_perception::detect::{DetectorBackend, GrayImage, TagDetection, TagDetector};
 use physhsi_perception::estimator::{GRASP_DISTANCE_PAPER, ObjectMotion};
 use physhsi_perception::tag::TagLayout;
 use physhsi_sensors::odometry::{DriftingOdometry, OdometryNoise};
 use physhsi_sensors::render::{RenderOptions, Renderer};
 use physhsi_sensors::rig::HeadCamera;
 use physhsi_sensors::scene::{Scene, SceneBox, ScenePlane, TagPlacement};
+use physhsi_sensors::sensor_log::{ObjectSpec, SensorLogWriter};
 use physhsi_sim::{ObjectId, World};
 use rand::{Rng, RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::collections::VecDeque;
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::mpsc::{Receiver, Sender};
 use std::time::Duration;
@@ -53,6 +60,9 @@ pub struct SimSensors {
     camera: CameraThread,
     rng: ChaCha8Rng,
     episode: Option<SensorEpisode>,
+    /// Where each episode's sensor log goes, and how many episodes have started.
+    recording: Option<PathBuf>,
+    episodes: u64,
 }
 
 /// One episode's sensors: the odometry started at the episode's start pose, the scene as
@@ -67,6 +77,9 @@ struct SensorEpisode {
     t: f64,
     next_frame: f64,
     rendered: u64,
+    /// The tracked objects as a sensor log describes them.
+    specs: Vec<ObjectSpec>,
+    log: Option<SensorLogWriter>,
 }
 
 /// A frame taken, not yet given to the node.
@@ -82,13 +95,18 @@ struct Job {
     scene: Arc<Scene>,
     camera_in_world: Isometry3<f32>,
     seed: u64,
+    /// Send the image back with the detections (for the sensor log).
+    keep_image: bool,
 }
+
+/// What the camera thread returns for a frame.
+type Seen = (Vec<TagDetection>, Option<GrayImage>);
 
 /// The thread that renders and detects frames, in the order they were sent: the one worker of
 /// its own rayon pool, so the renderer's and the detector's parallel loops stay on that core.
 struct CameraThread {
     jobs: Sender<Job>,
-    results: Receiver<anyhow::Result<Vec<TagDetection>>>,
+    results: Receiver<anyhow::Result<Seen>>,
     /// Kept alive for the worker; dropped after `jobs`, whose end stops the worker's loop.
     _pool: rayon::ThreadPool,
 }
@@ -123,7 +141,7 @@ impl CameraThread {
                 let mut rng = ChaCha8Rng::seed_from_u64(job.seed);
                 let detections = renderer
                     .render(&job.scene, &job.camera_in_world, &mut rng)
-                    .and_then(|image| detector.detect(&image))
+                    .and_then(|image| Ok((detector.detect(&image)?, job.keep_image.then_some(image))))
                     .map_err(anyhow::Error::from);
                 if outbox.send(detections).is_err() {
                     break;
@@ -140,8 +158,9 @@ impl CameraThread {
         self.jobs.send(job).map_err(|_| anyhow::anyhow!("the simulated robot's camera thread stopped"))
     }
 
-    /// The detections of the oldest frame sent and not yet received (waits for them).
-    fn receive(&self) -> anyhow::Result<Vec<TagDetection>> {
+    /// The detections (and the image, if asked for) of the oldest frame sent and not yet
+    /// received (waits for them).
+    fn receive(&self) -> anyhow::Result<Seen> {
         self.results.recv().map_err(|_| anyhow::anyhow!("the simulated robot's camera thread stopped"))?
     }
 }
@@ -156,18 +175,54 @@ impl SimSensors {
             camera: CameraThread::spawn(camera, cfg.tag_size_m, cfg.supersampling)?,
             rng: ChaCha8Rng::seed_from_u64(seed),
             episode: None,
+            recording: None,
+            episodes: 0,
         })
+    }
+
+    /// Writes every episode's inputs from now on to `dir/perception_<episode>.mcap` (the episode
+    /// under way included, if nothing has reached its node yet).
+    pub fn record_inputs(&mut self, dir: PathBuf) -> anyhow::Result<()> {
+        std::fs::create_dir_all(&dir)
+            .map_err(|e| anyhow::anyhow!("cannot create the sensor-log folder {}: {e}", dir.display()))?;
+        self.recording = Some(dir);
+        let untouched = self.episode.as_ref().is_some_and(|ep| ep.t == 0.0 && ep.log.is_none());
+        if untouched {
+            let log = self.open_log()?;
+            if let Some(ep) = self.episode.as_mut() {
+                ep.log = log;
+            }
+        }
+        Ok(())
+    }
+
+    /// The current episode's sensor log, if recording.
+    fn open_log(&self) -> anyhow::Result<Option<SensorLogWriter>> {
+        let (Some(dir), Some(ep)) = (&self.recording, &self.episode) else { return Ok(None) };
+        let path = dir.join(format!("perception_{:03}.mcap", self.episodes));
+        Ok(Some(SensorLogWriter::create(&path, &self.head.model, ep.specs.clone())?))
+    }
+
+    /// Closes the current episode's sensor log (an episode's log is closed when the next one
+    /// starts; call this after the last).
+    pub fn finish_recording(&mut self) -> anyhow::Result<()> {
+        match self.episode.as_mut().and_then(|ep| ep.log.take()) {
+            Some(log) => log.finish(),
+            None => Ok(()),
+        }
     }
 
     /// Starts an episode at the state `s` of `world`: the odometry's start frame is the pelvis
     /// now, and the objects named `tracked` get tags and coarse positions.
     pub fn start(&mut self, world: &World, s: &Snapshot, tracked: &[String]) -> anyhow::Result<()> {
         // The last episode's frames still on the camera thread are dropped.
+        self.finish_recording()?;
         if let Some(ep) = self.episode.take() {
             for _ in ep.pending.iter().filter(|f| f.rendered) {
                 self.camera.receive()?;
             }
         }
+        self.episodes += 1;
         let start = Pose::new(s.base.pos, s.base.rot).to_isometry();
         let mut boxes = Vec::new();
         let mut objects = Vec::new();
@@ -195,6 +250,7 @@ impl SimSensors {
         let scene =
             Scene { background: BACKGROUND, planes: vec![ScenePlane::ground()], boxes }.validated()?;
         let tags = scene.boxes.iter().flat_map(|b| b.tag_poses().collect::<Vec<_>>()).collect();
+        let specs = objects.iter().map(|o| spec_of(o, self.cfg.tag_size_m)).collect();
         let node = PerceptionNode::new(GRASP_DISTANCE_PAPER, objects, 0.0)?;
         let noise = OdometryNoise {
             rate_hz: self.cfg.odometry_hz as f64,
@@ -213,7 +269,13 @@ impl SimSensors {
             t: 0.0,
             next_frame: 0.0,
             rendered: 0,
+            specs,
+            log: None,
         });
+        let log = self.open_log()?;
+        if let Some(ep) = self.episode.as_mut() {
+            ep.log = log;
+        }
         Ok(())
     }
 
@@ -237,12 +299,19 @@ impl SimSensors {
         ep.t += dt;
         for sample in ep.odometry.step(ep.t, &base)? {
             ep.node.push_odometry(sample)?;
+            if let Some(log) = ep.log.as_mut() {
+                log.odometry(ep.t, &sample)?;
+            }
         }
         let period = 1.0 / self.cfg.camera_hz as f64;
         while ep.pending.front().is_some_and(|f| f.stamp + period <= ep.t + 1e-9) {
             let frame = ep.pending.pop_front().expect("checked above");
-            let detections = if frame.rendered { self.camera.receive()? } else { Vec::new() };
+            let (detections, image) =
+                if frame.rendered { self.camera.receive()? } else { (Vec::new(), None) };
             ep.node.push_frame(frame.stamp, &frame.camera_in_base, &detections)?;
+            if let Some(log) = ep.log.as_mut() {
+                log.frame(ep.t, frame.stamp, &frame.camera_in_base.to_isometry(), image.as_ref())?;
+            }
         }
         if ep.t + 1e-9 < ep.next_frame {
             return Ok(());
@@ -254,7 +323,13 @@ impl SimSensors {
         let rendered = ep.tags.iter().any(|(tag, at)| self.head.frames_whole_tag(&camera_in_world, tag, at));
         if rendered {
             ep.rendered += 1;
-            self.camera.send(Job { scene: ep.scene.clone(), camera_in_world, seed: self.rng.next_u64() })?;
+            let keep_image = ep.log.is_some();
+            self.camera.send(Job {
+                scene: ep.scene.clone(),
+                camera_in_world,
+                seed: self.rng.next_u64(),
+                keep_image,
+            })?;
         }
         ep.pending.push_back(Frame {
             stamp: ep.t,
@@ -280,6 +355,20 @@ impl SimSensors {
             let (frames, detections) = ep.node.counts();
             (frames, ep.rendered, detections)
         })
+    }
+}
+
+/// How a sensor log describes a tracked object.
+fn spec_of(o: &TrackedObject, tag_size_m: f32) -> ObjectSpec {
+    ObjectSpec {
+        name: o.name.clone(),
+        tag_id: o.tag_id,
+        tag_size_m,
+        dynamic: o.motion == ObjectMotion::Dynamic,
+        coarse_in_odometry: o.coarse_in_start.into(),
+        tag_position: o.tag_in_object.pos.into(),
+        tag_orientation_xyzw: physhsi_math::quat_to_xyzw(&o.tag_in_object.rot),
+        start_s: 0.0,
     }
 }
 

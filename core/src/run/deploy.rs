@@ -182,6 +182,16 @@ impl DeployKit {
     }
 }
 
+/// The simulated robot of a rehearsal, recording its perception inputs to `<out>/perception`
+/// when `deploy.perception.record_inputs` asks for it.
+fn rehearsal_robot(kit: &DeployKit, seed: u64, out_dir: &std::path::Path) -> anyhow::Result<SimRobot> {
+    let mut robot = kit.sim_robot(seed)?;
+    if kit.settings.deploy.perception.record_inputs {
+        robot.record_perception_inputs(&out_dir.join("perception"))?;
+    }
+    Ok(robot)
+}
+
 /// Which robot `physhsi run <task> --mode deploy` drives.
 #[derive(Debug, Clone, PartialEq)]
 pub enum RobotChoice {
@@ -352,15 +362,16 @@ pub fn deploy(
             states_bad_crc = Some(link.bad_crc());
         }
         RobotChoice::LockStep => {
-            let mut link = LockStepLink::new(kit.sim_robot(seed)?, clock.clone());
+            let mut link = LockStepLink::new(rehearsal_robot(&kit, seed, &plan.out_dir)?, clock.clone());
             let shared = link.handle();
             let count = || shared.with_robot(|r| r.results().len());
             let grade = |k: usize| shared.with_robot(|r| r.results().get(k).cloned());
             run(&mut link, &mut log, Some(&count), &grade)?;
+            shared.with_robot(SimRobot::finish_perception_log)??;
             simulator = Some(shared.with_robot(|r| SimulatorCounters::of(r))?);
         }
         RobotChoice::Rehearsal(cfg) => {
-            let robot = Arc::new(Mutex::new(kit.sim_robot(seed)?));
+            let robot = Arc::new(Mutex::new(rehearsal_robot(&kit, seed, &plan.out_dir)?));
             let quit = Arc::new(AtomicBool::new(false));
             let server = {
                 let (robot, quit, cfg) = (robot.clone(), quit.clone(), cfg.clone());
@@ -381,6 +392,7 @@ pub fn deploy(
                 server.join().map_err(|_| anyhow::anyhow!("the simulated robot's thread panicked"))??;
             result?;
             served = Some(stats);
+            lock()?.finish_perception_log()?;
             simulator = Some(SimulatorCounters::of(&*lock()?));
         }
     }
