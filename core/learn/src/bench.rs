@@ -17,7 +17,11 @@
 //!   would allow if every floating-point operation of the update's network passes ran at it
 //!   with nothing else to do (`ppo_gemm_bound_samples_per_s`).
 //!
-//! Each thread count runs inside its own rayon pool of that size.
+//! Each thread count runs inside its own rayon pool of that size. With `--pytorch <python>` the
+//! same updates run in PyTorch in the same invocation, right after ours
+//! (`tools/pytorch/bench_learn.py`: the same sizes, epochs, minibatches, losses and optimizer on
+//! random data, `torch.set_num_threads` per thread count), and the ratios are to those figures;
+//! without it they are to the PyTorch 2.15 figures the issue quotes.
 
 use std::collections::BTreeMap;
 use std::time::Instant;
@@ -45,6 +49,10 @@ pub struct BenchArgs {
     /// Print the report as JSON.
     #[arg(long)]
     pub json: bool,
+    /// Also run the same updates in PyTorch with this Python interpreter (it needs `torch`), for
+    /// side-by-side ratios.
+    #[arg(long)]
+    pub pytorch: Option<std::path::PathBuf>,
 }
 
 /// Results for one thread count.
@@ -72,11 +80,39 @@ pub struct ThreadReport {
     pub off_policy_update_ms: f64,
 }
 
-/// The whole report: `{"threads": {"1": {…}, "2": {…}}}`.
+/// PyTorch's figures for one thread count (`tools/pytorch/bench_learn.py`).
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
+pub struct TorchThreadReport {
+    /// PPO update throughput (sample-epochs per second).
+    pub ppo_samples_per_s: f64,
+    /// Discriminator update throughput with the gradient penalty.
+    pub disc_gp_samples_per_s: f64,
+    /// Discriminator update throughput without the penalty.
+    pub disc_nogp_samples_per_s: f64,
+    /// Actor batch-1 latency, median (µs).
+    pub actor_b1_median_us: f64,
+    /// Actor batch-1 latency, 99th percentile (µs).
+    pub actor_b1_p99_us: f64,
+    /// One off-policy update, milliseconds.
+    pub off_policy_update_ms: f64,
+}
+
+/// PyTorch's side of the benchmark.
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
+pub struct TorchReport {
+    /// `torch.__version__`.
+    pub torch: String,
+    /// Results per thread count.
+    pub threads: BTreeMap<String, TorchThreadReport>,
+}
+
+/// The whole report: `{"threads": {"1": {…}, "2": {…}}, "pytorch": {…} | null}`.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct BenchReport {
     /// Results per thread count.
     pub threads: BTreeMap<String, ThreadReport>,
+    /// PyTorch's figures measured in the same invocation (with `--pytorch`).
+    pub pytorch: Option<TorchReport>,
 }
 
 /// Benchmark sizes (the issue's sizes in [`Sizes::ISSUE`]; smaller ones for the module test).
@@ -123,9 +159,38 @@ const TORCH_OFF_POLICY_MS_2T: f64 = 157.0;
 const TORCH: [(f64, f64); 4] =
     [(18_600.0, 34_700.0), (20_000.0, 39_000.0), (34_000.0, 64_000.0), (136.0, 56.0)];
 
-/// Runs the benchmark at the issue's sizes for every requested thread count.
+/// Runs the benchmark at the issue's sizes for every requested thread count, then PyTorch's
+/// side when asked for.
 pub fn run(args: &BenchArgs) -> Result<BenchReport, LearnError> {
-    run_sizes(args, Sizes::ISSUE)
+    let mut report = run_sizes(args, Sizes::ISSUE)?;
+    if let Some(python) = &args.pytorch {
+        report.pytorch = Some(pytorch_reference(python, &args.threads)?);
+    }
+    Ok(report)
+}
+
+/// The PyTorch script, found from this crate's folder (a source checkout).
+const PYTORCH_SCRIPT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tools/pytorch/bench_learn.py");
+
+/// Runs the PyTorch side for `threads` with `python`.
+fn pytorch_reference(python: &std::path::Path, threads: &[usize]) -> Result<TorchReport, LearnError> {
+    let bad = |why: String| LearnError::config("--pytorch", python.display(), &why);
+    let list = threads.iter().map(usize::to_string).collect::<Vec<_>>().join(",");
+    let out = std::process::Command::new(python)
+        .arg(PYTORCH_SCRIPT)
+        .args(["--threads", &list])
+        .output()
+        .map_err(|e| bad(format!("cannot run it: {e}")))?;
+    if !out.status.success() {
+        return Err(bad(format!(
+            "{PYTORCH_SCRIPT} failed ({}): {}",
+            out.status,
+            String::from_utf8_lossy(&out.stderr).trim()
+        )));
+    }
+    serde_json::from_slice(&out.stdout).map_err(|e| {
+        bad(format!("unreadable output of {PYTORCH_SCRIPT}: {e}: {}", String::from_utf8_lossy(&out.stdout)))
+    })
 }
 
 pub(crate) fn run_sizes(args: &BenchArgs, sizes: Sizes) -> Result<BenchReport, LearnError> {
@@ -141,7 +206,7 @@ pub(crate) fn run_sizes(args: &BenchArgs, sizes: Sizes) -> Result<BenchReport, L
         tracing::info!(threads = t, ?report, "bench learn");
         threads.insert(t.to_string(), report);
     }
-    Ok(BenchReport { threads })
+    Ok(BenchReport { threads, pytorch: None })
 }
 
 fn random_matrix(rng: &mut ChaCha8Rng, rows: usize, cols: usize) -> Matrix {
@@ -305,44 +370,71 @@ fn actor_latency(ac: &ActorCritic, s: Sizes, rng: &mut ChaCha8Rng) -> Result<(f6
     Ok((at(0.5), at(0.99)))
 }
 
+impl BenchReport {
+    /// PyTorch's figures for thread count `t`: measured side by side when present, else the
+    /// issue's quoted ones (1 and 2 threads only), with a label saying which.
+    fn torch_for(&self, t: &str) -> Option<(TorchThreadReport, &'static str)> {
+        if let Some(measured) = self.pytorch.as_ref().and_then(|p| p.threads.get(t)) {
+            return Some((measured.clone(), "PyTorch"));
+        }
+        let pick = |pair: (f64, f64)| match t {
+            "1" => Some(pair.0),
+            "2" => Some(pair.1),
+            _ => None,
+        };
+        Some((
+            TorchThreadReport {
+                ppo_samples_per_s: pick(TORCH[0])?,
+                disc_gp_samples_per_s: pick(TORCH[1])?,
+                disc_nogp_samples_per_s: pick(TORCH[2])?,
+                actor_b1_median_us: pick(TORCH[3])?,
+                actor_b1_p99_us: f64::NAN,
+                off_policy_update_ms: if t == "2" { TORCH_OFF_POLICY_MS_2T } else { f64::NAN },
+            },
+            "PyTorch (quoted)",
+        ))
+    }
+}
+
 impl std::fmt::Display for BenchReport {
-    /// A table with the ratio to PyTorch per line (> 1 = faster; for latency, PyTorch / ours).
+    /// A table with the ratio to PyTorch per line (> 1 = faster; for times, PyTorch / ours):
+    /// to the figures measured in the same run with `--pytorch`, else to the issue's quoted ones.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if let Some(p) = &self.pytorch {
+            writeln!(f, "PyTorch {} measured in the same run", p.torch)?;
+        }
         writeln!(
             f,
             "| threads | PPO samples/s | disc+GP samples/s | disc samples/s | actor b1 median µs | actor b1 p99 µs | GEMM GFLOP/s | PPO bound at GEMM rate | off-policy update ms |"
         )?;
         writeln!(f, "|---|---|---|---|---|---|---|---|---|")?;
         for (t, r) in &self.threads {
-            let torch = |i: usize| match t.as_str() {
-                "1" => Some(TORCH[i].0),
-                "2" => Some(TORCH[i].1),
-                _ => None,
-            };
-            let ratio = |v: f64, i: usize, inverse: bool| match torch(i) {
-                Some(b) => format!(" ({:.2}× PyTorch)", if inverse { b / v } else { v / b }),
-                None => String::new(),
-            };
-            let off = match t.as_str() {
-                "2" => format!(" ({:.2}× PyTorch)", TORCH_OFF_POLICY_MS_2T / r.off_policy_update_ms),
+            let torch = self.torch_for(t);
+            let ratio = |v: f64, pick: fn(&TorchThreadReport) -> f64, inverse: bool| match &torch {
+                Some((b, label)) if pick(b).is_finite() => {
+                    let b = pick(b);
+                    format!(" ({:.2}× {label})", if inverse { b / v } else { v / b })
+                }
                 _ => String::new(),
             };
             writeln!(
                 f,
-                "| {t} | {:.0}{} | {:.0}{} | {:.0}{} | {:.1}{} | {:.1} | {:.1} | {:.0}{} | {:.1}{off} |",
+                "| {t} | {:.0}{} | {:.0}{} | {:.0}{} | {:.1}{} | {:.1}{} | {:.1} | {:.0}{} | {:.1}{} |",
                 r.ppo_samples_per_s,
-                ratio(r.ppo_samples_per_s, 0, false),
+                ratio(r.ppo_samples_per_s, |b| b.ppo_samples_per_s, false),
                 r.disc_gp_samples_per_s,
-                ratio(r.disc_gp_samples_per_s, 1, false),
+                ratio(r.disc_gp_samples_per_s, |b| b.disc_gp_samples_per_s, false),
                 r.disc_nogp_samples_per_s,
-                ratio(r.disc_nogp_samples_per_s, 2, false),
+                ratio(r.disc_nogp_samples_per_s, |b| b.disc_nogp_samples_per_s, false),
                 r.actor_b1_median_us,
-                ratio(r.actor_b1_median_us, 3, true),
+                ratio(r.actor_b1_median_us, |b| b.actor_b1_median_us, true),
                 r.actor_b1_p99_us,
+                ratio(r.actor_b1_p99_us, |b| b.actor_b1_p99_us, true),
                 r.gemm_gflops,
                 r.ppo_gemm_bound_samples_per_s,
-                ratio(r.ppo_gemm_bound_samples_per_s, 0, false),
-                r.off_policy_update_ms
+                ratio(r.ppo_gemm_bound_samples_per_s, |b| b.ppo_samples_per_s, false),
+                r.off_policy_update_ms,
+                ratio(r.off_policy_update_ms, |b| b.off_policy_update_ms, true)
             )?;
         }
         Ok(())
@@ -370,7 +462,7 @@ mod tests {
             off_policy_batch: 8,
             off_policy_updates: 2,
         };
-        let args = BenchArgs { threads: vec![1, 2], json: true };
+        let args = BenchArgs { threads: vec![1, 2], json: true, pytorch: None };
         let report = run_sizes(&args, sizes).unwrap();
         let json = serde_json::to_value(&report).unwrap();
         for t in ["1", "2"] {
@@ -393,6 +485,25 @@ mod tests {
         // multiply-adds, twice for the weight gradients, once more without the first layer.
         let flops = 2.0 * (2.0 * 360.0 + 216.0) + 2.0 * (2.0 * 384.0 + 208.0);
         assert_eq!(json["threads"]["1"]["ppo_flops_per_sample"].as_f64(), Some(flops));
-        assert!(run_sizes(&BenchArgs { threads: vec![0], json: false }, sizes).is_err());
+        assert!(run_sizes(&BenchArgs { threads: vec![0], json: false, pytorch: None }, sizes).is_err());
+        // Side by side, the ratios are to the measured figures: PyTorch at half our PPO rate
+        // reads 2.00×, at twice our off-policy time 2.00× too.
+        let mut side = report.clone();
+        let ours = &report.threads["1"];
+        let torch = TorchThreadReport {
+            ppo_samples_per_s: ours.ppo_samples_per_s / 2.0,
+            disc_gp_samples_per_s: ours.disc_gp_samples_per_s,
+            disc_nogp_samples_per_s: ours.disc_nogp_samples_per_s,
+            actor_b1_median_us: ours.actor_b1_median_us,
+            actor_b1_p99_us: ours.actor_b1_p99_us,
+            off_policy_update_ms: ours.off_policy_update_ms * 2.0,
+        };
+        side.pytorch =
+            Some(TorchReport { torch: "test".into(), threads: BTreeMap::from([("1".into(), torch)]) });
+        let table = side.to_string();
+        let line = table.lines().find(|l| l.starts_with("| 1 |")).unwrap();
+        assert_eq!(line.matches("(2.00× PyTorch)").count(), 2, "{line}");
+        assert!(!line.contains("quoted"), "{line}");
+        assert!(table.lines().find(|l| l.starts_with("| 2 |")).unwrap().contains("(quoted)"));
     }
 }
