@@ -188,6 +188,7 @@ impl DomainRandomization {
             kd_factor,
             motor_strength,
             actuation_offset,
+            position_offset_rad: (self.offset_mode == OffsetMode::PositionRad).then_some(raw_offset),
             action_delay,
             friction,
             payload_kg: if self.apply_payload { payload } else { 0.0 },
@@ -207,6 +208,11 @@ pub struct EpisodeParams {
     pub motor_strength: JointArray,
     /// Torque bias per joint (N·m), added after the strength factor, before clipping.
     pub actuation_offset: JointArray,
+    /// The same offset as a position offset of the PD target (rad), when it was drawn as one
+    /// (`OffsetMode::PositionRad`; `actuation_offset` is it at the nominal gains). A robot
+    /// command with other gains ([`crate::World::step_motors`]) shifts its target by it, so a
+    /// damped joint (kp = 0) feels no bias; `None`: the offset is a torque bias at any gains.
+    pub position_offset_rad: Option<JointArray>,
     /// Action delay in physics substeps (must be < the delay buffer length).
     pub action_delay: usize,
     /// Friction coefficient of every robot collider.
@@ -225,6 +231,7 @@ impl Default for EpisodeParams {
             kd_factor: [1.0; NUM_JOINTS],
             motor_strength: [1.0; NUM_JOINTS],
             actuation_offset: [0.0; NUM_JOINTS],
+            position_offset_rad: None,
             action_delay: 0,
             friction: 1.0,
             payload_kg: 0.0,

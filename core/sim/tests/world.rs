@@ -418,3 +418,72 @@ fn rough_ground_carries_the_robot_and_a_sunk_start_is_lifted_out_of_it() {
     let err = w.set_terrain(Some((Arc::new(bad), 0.8))).unwrap_err().to_string();
     assert!(err.contains("HeightMap") && err.contains("8 heights"), "{err}");
 }
+
+/// The rehearsal's motors: a G1 command (kp, kd, q*, q̇*, τ_ff) applied under the episode's
+/// actuator parameters. Hand-computed on hip pitch (joint 0) from the state before each
+/// substep: τ = strength·[kp·Kp_f·(q* − q) + kd·Kd_f·(q̇* − q̇)] + τ_ff + offset, and the
+/// command taken `action_delay` substeps late (the episode's first command until then).
+#[test]
+fn motor_commands_take_the_episodes_gain_factors_offset_and_delay() {
+    let Some(m) = model() else { return };
+    let mut w = World::new(m.clone(), &SimConfig::default()).unwrap();
+    w.reset_to_default();
+    w.set_root_fixed(true);
+    let mut params = EpisodeParams::default();
+    params.kp_factor[0] = 1.2;
+    params.kd_factor[0] = 0.8;
+    params.motor_strength[0] = 0.9;
+    params.actuation_offset[0] = 0.5;
+    params.action_delay = 2;
+    let torque_bias = params.clone();
+    w.set_episode_params(&params).unwrap();
+    let q0 = m.default_pose(DefaultPose::Standing);
+    let command = |offset: f32| {
+        let mut c = MotorCommand::disabled();
+        c.q = q0;
+        c.q[0] += offset;
+        c.kp = [50.0; NUM_JOINTS];
+        c.kd = [1.0; NUM_JOINTS];
+        c.dq[0] = 0.3;
+        c.tau[0] = -0.2;
+        c
+    };
+    let (a, b) = (command(0.1), command(-0.1));
+    let expected = |c: &MotorCommand, q: f32, qd: f32| {
+        0.9 * (50.0 * 1.2 * (c.q[0] - q) + 1.0 * 0.8 * (c.dq[0] - qd)) + c.tau[0] + 0.5
+    };
+    let step = |w: &mut World, c: &MotorCommand| {
+        let before = w.robot();
+        assert!(w.step_motors(c, 1).is_ok());
+        (before.q[0], before.qd[0], w.robot().tau_raw[0])
+    };
+    let (q, qd, tau) = step(&mut w, &a);
+    assert!((tau - expected(&a, q, qd)).abs() < 1e-4, "{tau} vs {}", expected(&a, q, qd));
+    // Two substeps after the command changes to `b`, the motors still follow `a`.
+    for _ in 0..2 {
+        let (q, qd, tau) = step(&mut w, &b);
+        assert!((tau - expected(&a, q, qd)).abs() < 1e-4, "delayed: {tau} vs {}", expected(&a, q, qd));
+    }
+    let (q, qd, tau) = step(&mut w, &b);
+    assert!((tau - expected(&b, q, qd)).abs() < 1e-4, "{tau} vs {}", expected(&b, q, qd));
+    // An offset drawn as a position offset (0.01 rad) moves the target instead: it acts through
+    // the commanded gains, and a damped joint (kp = 0) feels none of it.
+    let position = EpisodeParams {
+        position_offset_rad: Some(std::array::from_fn(|j| if j == 0 { 0.01 } else { 0.0 })),
+        ..torque_bias
+    };
+    w.set_episode_params(&position).unwrap();
+    w.reset_delay_buffer();
+    let (q, qd, tau) = step(&mut w, &a);
+    let shifted = 0.9 * (50.0 * 1.2 * (a.q[0] + 0.01 - q) + 0.8 * (a.dq[0] - qd)) + a.tau[0];
+    assert!((tau - shifted).abs() < 1e-4, "{tau} vs {shifted}");
+    let damped = MotorCommand { kp: [0.0; NUM_JOINTS], ..a };
+    w.reset_delay_buffer();
+    let (_, qd, tau) = step(&mut w, &damped);
+    assert!((tau - (0.9 * 0.8 * (a.dq[0] - qd) + a.tau[0])).abs() < 1e-4, "damped: {tau}");
+    // Nominal parameters apply the command exactly and at once.
+    w.set_episode_params(&EpisodeParams::default()).unwrap();
+    w.reset_delay_buffer();
+    let (q, qd, tau) = step(&mut w, &a);
+    assert!((tau - (50.0 * (a.q[0] - q) + (a.dq[0] - qd) + a.tau[0])).abs() < 1e-4, "{tau}");
+}

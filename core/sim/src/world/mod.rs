@@ -75,6 +75,9 @@ pub struct World {
     gains: PdGains,
     params: EpisodeParams,
     delay: DelayBuffer,
+    /// The motor commands of the last substeps, newest last, for the episode's action delay
+    /// in [`World::step_motors`] (at most `delay_buffer_len`; emptied at reset).
+    motor_history: std::collections::VecDeque<MotorCommand>,
     tau: JointArray,
     tau_raw: JointArray,
     max_abs_tau: JointArray,
@@ -92,6 +95,7 @@ impl World {
         let (physics, robot, ground) = Self::fresh_physics(&model, cfg);
         let mut world = World {
             delay: DelayBuffer::new(cfg.delay_buffer_len, [0.0; NUM_JOINTS]),
+            motor_history: std::collections::VecDeque::with_capacity(cfg.delay_buffer_len),
             model,
             cfg: cfg.clone(),
             physics,
@@ -252,6 +256,7 @@ impl World {
         let (q, _) = self.joint_state();
         let fill = std::array::from_fn(|i| q[i] - self.gains.q_default[i]);
         self.delay.fill(fill);
+        self.motor_history.clear();
     }
 
     /// One control step: `decimation` substeps with the PD law of each from the delayed scaled
@@ -273,21 +278,39 @@ impl World {
 
     /// `substeps` physics steps driven the way the G1's motor drivers are: on each, motor `j`
     /// applies τ = kp·(q* − q) + kd·(q̇* − q̇) + τ_ff from `cmd`, clipped to its effort limit
-    /// (no action scale, delay buffer or episode gain factors: the command is what the robot's
-    /// low-level interface receives). The simulated robot of the deploy rehearsal steps with it.
+    /// (no action scale: the command is what the robot's low-level interface receives). The
+    /// episode's actuator parameters act as on a robot whose motors are not nominal: kp and kd
+    /// scaled by the gain factors, the PD part by the motor strength, the actuation offset (on
+    /// the target when it is a position offset, so a damped joint feels none; else as a torque),
+    /// and the command taken `action_delay` substeps late (the first command of an episode
+    /// until that many have arrived); nominal parameters apply `cmd` exactly. The simulated
+    /// robot of the deploy rehearsal steps with it.
     pub fn step_motors(&mut self, cmd: &MotorCommand, substeps: usize) -> StepHealth {
         if !cmd.is_finite() && self.blown.is_none() {
             tracing::warn!("non-finite motor command");
             return self.mark(BlowUp::NonFinite);
         }
-        self.substeps(substeps, |_| {
-            std::array::from_fn(|j| JointDrive {
-                kp: cmd.kp[j],
-                kd: cmd.kd[j],
-                gain: 1.0,
-                target: cmd.q[j],
-                target_velocity: cmd.dq[j],
-                feedforward: cmd.tau[j],
+        self.substeps(substeps, |w| {
+            if w.motor_history.len() == w.cfg.delay_buffer_len.max(1) {
+                w.motor_history.pop_front();
+            }
+            w.motor_history.push_back(*cmd);
+            let newest = w.motor_history.len() - 1;
+            let c = w.motor_history[newest - w.params.action_delay.min(newest)];
+            let p = &w.params;
+            std::array::from_fn(|j| {
+                let (target, feedforward) = match &p.position_offset_rad {
+                    Some(offset) => (c.q[j] + offset[j], c.tau[j]),
+                    None => (c.q[j], c.tau[j] + p.actuation_offset[j]),
+                };
+                JointDrive {
+                    kp: c.kp[j] * p.kp_factor[j],
+                    kd: c.kd[j] * p.kd_factor[j],
+                    gain: p.motor_strength[j],
+                    target,
+                    target_velocity: c.dq[j],
+                    feedforward,
+                }
             })
         })
     }
