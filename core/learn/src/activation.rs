@@ -121,10 +121,18 @@ impl Activation {
     /// [`expm1_nonpositive`], which the compiler vectorizes (libm's scalar `expm1f` call was the
     /// largest single cost of the forward pass). NaN stays NaN.
     pub fn apply_f32(self, xs: &mut [f32]) {
+        let elu = |x: &mut f32| *x = if *x > 0.0 || x.is_nan() { *x } else { expm1_nonpositive(*x) };
         match self {
-            Self::Elu => xs
-                .iter_mut()
-                .for_each(|x| *x = if *x > 0.0 || x.is_nan() { *x } else { expm1_nonpositive(*x) }),
+            // Sixteen at a time: the polynomials are long chains of dependent operations, and
+            // a fixed block lets the compiler interleave four vectors' chains (the same
+            // operations per element, so the same results as one at a time).
+            Self::Elu => {
+                let mut blocks = xs.chunks_exact_mut(ELU_BLOCK);
+                for block in &mut blocks {
+                    block.iter_mut().for_each(elu);
+                }
+                blocks.into_remainder().iter_mut().for_each(elu);
+            }
             Self::Relu => xs.iter_mut().for_each(|x| *x = if *x > 0.0 || x.is_nan() { *x } else { 0.0 }),
             Self::Tanh => xs.iter_mut().for_each(|x| *x = x.tanh()),
             Self::Identity => {}
@@ -136,6 +144,9 @@ impl Activation {
         matches!(self, Self::Relu | Self::Identity)
     }
 }
+
+/// Elements per block of [`Activation::apply_f32`]'s ELU loop.
+const ELU_BLOCK: usize = 16;
 
 /// eᶻ − 1 for z ≤ 0 in f32, branch-free: a degree-8 Taylor polynomial of expm1 for
 /// z > −0.35 (no cancellation near 0), else 2ⁿ·p(r) − 1 with n = round(z/ln 2), r = z − n·ln 2
@@ -203,6 +214,17 @@ mod tests {
             let mut nan = [f32::NAN];
             act.apply_f32(&mut nan);
             assert!(nan[0].is_nan(), "{act:?} must keep NaN");
+            // Blocks and the remainder give the same bits as one element at a time (80 values:
+            // five blocks of 16 for ELU, then slices of one, which take the remainder path).
+            let single: Vec<u32> = zs
+                .iter()
+                .map(|z| {
+                    let mut one = [*z];
+                    act.apply_f32(&mut one);
+                    one[0].to_bits()
+                })
+                .collect();
+            assert_eq!(out.iter().map(|a| a.to_bits()).collect::<Vec<_>>(), single, "{act:?}");
         }
     }
 
