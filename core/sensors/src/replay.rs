@@ -26,7 +26,7 @@
 //! xyzw orientation) on `/perception/object_estimate/state`.
 
 use crate::rig::torso_in_base_neutral;
-use crate::sensor_log::{OBJECTS_SCHEMA, ObjectsRecord};
+use crate::sensor_log::{OBJECTS_SCHEMA, ObjectSpec, ObjectsRecord};
 use anyhow::Context;
 use nalgebra::Vector3;
 use physhsi_perception::camera::{CameraMount, PinholeCamera};
@@ -149,6 +149,8 @@ struct Log {
     calibration: Option<PinholeCamera>,
     /// The first odometry pose (the frame `--coarse` is given in).
     first_odometry: Pose,
+    /// The tracked objects of a sensor log (`None`: the log has no `/perception/objects`).
+    objects: Option<Vec<ObjectSpec>>,
 }
 
 /// Reads the log's odometry and frames in arrival order; without camera poses in the log each
@@ -239,7 +241,18 @@ fn read_log(args: &ReplayArgs, mount_in_base: &Pose) -> anyhow::Result<Log> {
     } else {
         None
     };
-    Ok(Log { arrivals, calibration, first_odometry })
+    let objects = if has(topics::PERCEPTION_OBJECTS) {
+        let mut all = Vec::new();
+        for record in
+            reader.json_messages::<ObjectsRecord>(topics::PERCEPTION_OBJECTS, Some(OBJECTS_SCHEMA))?
+        {
+            all.extend(record?.message.objects);
+        }
+        Some(all)
+    } else {
+        None
+    };
+    Ok(Log { arrivals, calibration, first_odometry, objects })
 }
 
 /// What the replay tracks, resolved from the arguments and the log.
@@ -260,52 +273,47 @@ struct Target {
 }
 
 fn target(args: &ReplayArgs, log: &Log) -> anyhow::Result<Target> {
-    let first_stamp = log.arrivals.iter().map(|a| match a.event {
-        Event::Odometry { stamp, .. } | Event::Frame { stamp, .. } => stamp,
-    });
-    let start = first_stamp.fold(f64::INFINITY, f64::min);
     match (&args.object, args.coarse) {
         (Some(name), _) => {
-            let reader = RecordingReader::open(&args.log)?;
-            anyhow::ensure!(
-                reader.channels().iter().any(|c| c.topic == topics::PERCEPTION_OBJECTS),
-                "{}: --object {name}: the log has no `{}` (only a sensor log does); give --coarse instead",
-                args.log.display(),
-                topics::PERCEPTION_OBJECTS
-            );
-            let records =
-                reader.json_messages::<ObjectsRecord>(topics::PERCEPTION_OBJECTS, Some(OBJECTS_SCHEMA))?;
-            let mut names = Vec::new();
-            for record in records {
-                for o in record?.message.objects {
-                    if &o.name == name {
-                        let motion = if o.dynamic { ObjectMotion::Dynamic } else { ObjectMotion::Static };
-                        return Ok(Target {
-                            tag_id: o.tag_id,
-                            tag_size: o.tag_size_m,
-                            motion,
-                            coarse: Vector3::from(o.coarse_in_odometry),
-                            tag_in_object: o.tag_in_object(),
-                            upright: !o.dynamic,
-                            start: o.start_s,
-                            reframe: Pose::identity(),
-                        });
-                    }
-                    names.push(o.name);
-                }
-            }
-            anyhow::bail!("{}: --object {name}: the log tracks {names:?}", args.log.display())
+            let Some(objects) = &log.objects else {
+                anyhow::bail!(
+                    "{}: --object {name}: the log has no `{}` (only a sensor log does); give --coarse instead",
+                    args.log.display(),
+                    topics::PERCEPTION_OBJECTS
+                );
+            };
+            let Some(o) = objects.iter().find(|o| &o.name == name) else {
+                let names: Vec<&str> = objects.iter().map(|o| o.name.as_str()).collect();
+                anyhow::bail!("{}: --object {name}: the log tracks {names:?}", args.log.display())
+            };
+            let motion = if o.dynamic { ObjectMotion::Dynamic } else { ObjectMotion::Static };
+            Ok(Target {
+                tag_id: o.tag_id,
+                tag_size: o.tag_size_m,
+                motion,
+                coarse: Vector3::from(o.coarse_in_odometry),
+                tag_in_object: o.tag_in_object(),
+                upright: !o.dynamic,
+                start: o.start_s,
+                reframe: Pose::identity(),
+            })
         }
-        (None, Some(coarse)) => Ok(Target {
-            tag_id: args.tag_id,
-            tag_size: args.tag_size,
-            motion: if args.dynamic { ObjectMotion::Dynamic } else { ObjectMotion::Static },
-            coarse,
-            tag_in_object: Pose::identity(),
-            upright: false,
-            start: if start.is_finite() { start } else { 0.0 },
-            reframe: log.first_odometry,
-        }),
+        (None, Some(coarse)) => {
+            let first_stamp = log.arrivals.iter().map(|a| match a.event {
+                Event::Odometry { stamp, .. } | Event::Frame { stamp, .. } => stamp,
+            });
+            let start = first_stamp.fold(f64::INFINITY, f64::min);
+            Ok(Target {
+                tag_id: args.tag_id,
+                tag_size: args.tag_size,
+                motion: if args.dynamic { ObjectMotion::Dynamic } else { ObjectMotion::Static },
+                coarse,
+                tag_in_object: Pose::identity(),
+                upright: false,
+                start: if start.is_finite() { start } else { 0.0 },
+                reframe: log.first_odometry,
+            })
+        }
         (None, None) => anyhow::bail!("perception replay: give --object <name> or --coarse x,y,z"),
     }
 }
