@@ -3,6 +3,10 @@
 //! pelvis's up axis toward the world's and damps its roll and pitch rates, so a policy can explore
 //! stepping and sitting before it can balance; a curriculum lowers it to nothing during training
 //! (`physhsi_core::env::AssistConfig`). Evaluation and deployment never apply it.
+//!
+//! Also a measurement aid, the [`PelvisHarness`]: a spring-damper that carries the pelvis along
+//! a given pose trajectory (a clip's), so that open-loop replays of walking keep walking and
+//! what the feet do on the ground can be measured (`physhsi data contact-fidelity`).
 
 use physhsi_math::{Quat, Vec3};
 
@@ -46,9 +50,71 @@ impl UprightAssist {
     }
 }
 
+/// A 6-DoF spring-damper from the pelvis to a moving target pose (world frame). The caller
+/// moves the target every control step; the world applies the wrench at the pelvis's centre of
+/// mass on every substep. Explicit and on the pelvis alone, like [`UprightAssist`]: keep the
+/// damping small (at the 5 ms substep about 200 N·s/m and 10 N·m·s/rad).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PelvisHarness {
+    /// Target pelvis position (m).
+    pub pos: Vec3,
+    /// Target pelvis orientation.
+    pub rot: Quat,
+    /// Target linear velocity of the pelvis origin (m/s).
+    pub lin_vel: Vec3,
+    /// Target angular velocity (rad/s).
+    pub ang_vel: Vec3,
+    /// Force per metre of position error (N/m).
+    pub stiffness: f32,
+    /// Force per m/s of velocity error (N·s/m).
+    pub damping: f32,
+    /// Torque per radian of orientation error (N·m/rad).
+    pub angular_stiffness: f32,
+    /// Torque per rad/s of angular velocity error (N·m·s/rad).
+    pub angular_damping: f32,
+}
+
+impl PelvisHarness {
+    /// The world-frame force and torque on a pelvis at `pos`, `rot` moving at `lin_vel`,
+    /// `ang_vel`: `k·(p* − p) + d·(v* − v)` and `k_r·e + d_r·(ω* − ω)`, where `e` is the rotation
+    /// vector of `rot* · rot⁻¹` (the turn that brings the pelvis to its target).
+    pub fn wrench(&self, pos: &Vec3, rot: &Quat, lin_vel: &Vec3, ang_vel: &Vec3) -> (Vec3, Vec3) {
+        let force = (self.pos - pos) * self.stiffness + (self.lin_vel - lin_vel) * self.damping;
+        let turn = (self.rot * rot.inverse()).scaled_axis();
+        let torque = turn * self.angular_stiffness + (self.ang_vel - ang_vel) * self.angular_damping;
+        (force, torque)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_harness_pulls_toward_its_target_pose_and_velocity() {
+        let h = PelvisHarness {
+            pos: Vec3::new(1.0, 0.0, 0.8),
+            rot: Quat::from_euler_angles(0.0, 0.0, 0.5),
+            lin_vel: Vec3::new(0.5, 0.0, 0.0),
+            ang_vel: Vec3::zeros(),
+            stiffness: 1000.0,
+            damping: 100.0,
+            angular_stiffness: 200.0,
+            angular_damping: 10.0,
+        };
+        // 0.1 m short along x and 0.2 m/s slow: 100 + 20 N along x; yawed 0.3 rad short:
+        // 60 N·m about +z; spinning about x at 1 rad/s: −10 N·m about x.
+        let (f, t) = h.wrench(
+            &Vec3::new(0.9, 0.0, 0.8),
+            &Quat::from_euler_angles(0.0, 0.0, 0.2),
+            &Vec3::new(0.3, 0.0, 0.0),
+            &Vec3::new(1.0, 0.0, 0.0),
+        );
+        assert!((f - Vec3::new(120.0, 0.0, 0.0)).norm() < 1e-3, "{f:?}");
+        assert!((t - Vec3::new(-10.0, 0.0, 60.0)).norm() < 1e-3, "{t:?}");
+        let (f, t) = h.wrench(&h.pos, &h.rot, &h.lin_vel, &h.ang_vel);
+        assert!(f.norm() < 1e-4 && t.norm() < 1e-4, "{f:?} {t:?}");
+    }
 
     const ASSIST: UprightAssist = UprightAssist { stiffness: 300.0, damping: 40.0 };
 

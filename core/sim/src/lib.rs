@@ -15,7 +15,7 @@ pub mod randomization;
 pub mod terrain;
 pub mod world;
 
-pub use assist::UprightAssist;
+pub use assist::{PelvisHarness, UprightAssist};
 pub use batch::{BatchStats, SimBatch, env_rng};
 pub use config::{BlowUpThresholds, FrictionModel, PdIntegration, Profile, SimConfig};
 pub use error::{Result, SimError};

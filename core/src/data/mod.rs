@@ -1,7 +1,9 @@
-//! `physhsi data …`: the motion crate's tools, plus the two that need the simulator — the
-//! kinematic replay to MCAP and the physics consistency check.
+//! `physhsi data …`: the motion crate's tools, plus the ones that need the simulator: the
+//! kinematic replay to MCAP and the physics checks (reference holds, the physics step's fidelity,
+//! the feet's contact fidelity).
 
 mod check;
+mod contact_fidelity;
 mod joints;
 mod replay;
 mod step_fidelity;
@@ -22,6 +24,9 @@ pub enum DataCli {
     /// Compare a coarser physics step with the release's 5 ms explicit PD law on open-loop
     /// clip tracking, against the divergence a 1 mrad perturbation causes.
     StepFidelity(step_fidelity::StepFidelityArgs),
+    /// Replay walking clips open-loop and measure how much the stance feet slip and spin
+    /// (speed of the physics settings beside it; `--mujoco` runs the same starts in MuJoCo).
+    ContactFidelity(contact_fidelity::ContactFidelityArgs),
     /// Print the G1's joint table as JSON: names in joint order, PD gains, effort and position
     /// limits, standing and seated default angles.
     Joints(joints::JointsArgs),
@@ -35,6 +40,7 @@ impl DataCli {
             DataCli::Replay(a) => replay::run(&a),
             DataCli::Check(a) => check::run(&a),
             DataCli::StepFidelity(a) => step_fidelity::run(&a),
+            DataCli::ContactFidelity(a) => contact_fidelity::run(&a),
             DataCli::Joints(a) => joints::run(&a),
         }
     }

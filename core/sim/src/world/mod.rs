@@ -20,7 +20,7 @@ pub use placement::LIFT_TOLERANCE_M;
 pub use state::{ObjectState, RobotState, RobotStateWrite};
 
 use crate::actuation::{DelayBuffer, JointDrive, PdGains};
-use crate::assist::UprightAssist;
+use crate::assist::{PelvisHarness, UprightAssist};
 use crate::config::{PdIntegration, SimConfig};
 use crate::convert::{pose_rp, vec_na, vec_rp};
 use crate::error::{Result, SimError};
@@ -82,6 +82,9 @@ pub struct World {
     tau_raw: JointArray,
     max_abs_tau: JointArray,
     assist: UprightAssist,
+    harness: Option<PelvisHarness>,
+    /// Whether the pelvis still carries the harness's force of the last substep.
+    harness_force_applied: bool,
     blown: Option<BlowUp>,
 }
 
@@ -109,6 +112,8 @@ impl World {
             tau_raw: [0.0; NUM_JOINTS],
             max_abs_tau: [0.0; NUM_JOINTS],
             assist: UprightAssist::OFF,
+            harness: None,
+            harness_force_applied: false,
             blown: None,
         };
         world.reset_delay_buffer();
@@ -248,6 +253,12 @@ impl World {
     /// aid, [`UprightAssist`]; [`UprightAssist::OFF`], the default, applies nothing).
     pub fn set_upright_assist(&mut self, assist: UprightAssist) {
         self.assist = assist;
+    }
+
+    /// Sets the pelvis harness applied on every following substep (a measurement aid,
+    /// [`PelvisHarness`]; `None`, the default, applies nothing).
+    pub fn set_pelvis_harness(&mut self, harness: Option<PelvisHarness>) {
+        self.harness = harness;
     }
 
     /// Fills the delay buffer with the current pose (q − q_default), so a zero-delay or delayed
@@ -464,17 +475,28 @@ impl World {
         }
     }
 
-    /// Adds the upright spring's torque to the pelvis (after [`World::apply_torques`] has reset
-    /// the bodies' torques for this substep).
+    /// Adds the upright spring's torque and the harness's wrench to the pelvis (after
+    /// [`World::apply_torques`] has reset the bodies' torques for this substep; the harness's
+    /// force, the only force the world applies, is replaced here every substep).
     fn apply_assist(&mut self) {
-        if !self.assist.is_active() {
+        if !self.assist.is_active() && self.harness.is_none() && !self.harness_force_applied {
             return;
         }
         if let Some(rb) = self.physics.bodies.get_mut(self.robot.bodies[0]) {
+            rb.reset_forces(false);
             let rot = crate::convert::quat_na(rb.position().rotation);
-            let torque = self.assist.torque(&rot, &vec_na(rb.angvel()));
+            let ang_vel = vec_na(rb.angvel());
+            let mut torque = self.assist.torque(&rot, &ang_vel);
+            if let Some(h) = &self.harness {
+                let pos = vec_na(rb.position().translation);
+                let lin_vel = vec_na(rb.velocity_at_point(rb.position().translation));
+                let (force, harness_torque) = h.wrench(&pos, &rot, &lin_vel, &ang_vel);
+                rb.add_force(vec_rp(&force), false);
+                torque += harness_torque;
+            }
             rb.add_torque(vec_rp(&torque), false);
         }
+        self.harness_force_applied = self.harness.is_some();
     }
 
     /// Rebuilds the rapier state from scratch (after an engine panic): robot at the default
