@@ -215,12 +215,92 @@ impl Learner {
         replay: Option<&ReplayBuffer>,
         rng: &mut ChaCha8Rng,
     ) -> Result<UpdateStats, LearnError> {
+        let u: Vec<f32> = idx.iter().map(|&i| rng.random_range(-1.0f32..1.0) * b.not_done[i]).collect();
+        let next_idx: Vec<usize> = idx.iter().map(|&i| i + b.num_envs).collect();
+        let td = std::time::Instant::now();
+        let disc_windows = self.shared_disc_windows(cfg, b, idx, expert, replay, rng)?;
+        let draw_seconds = td.elapsed().as_secs_f64();
+        // The actor's, the critic's and the discriminator's losses and gradients are independent
+        // of each other: they run side by side on the pool, so one part's serial stretches (small
+        // heads, pointwise losses) leave the other core to the others' products. Each part's
+        // arithmetic is unchanged, so the results do not depend on the thread count.
+        let joined = std::time::Instant::now();
+        let ((actor, ta), ((critic, tc), (disc, tdisc))) = rayon::join(
+            || timed(|| self.actor_grads(cfg, b, idx, &next_idx, &u)),
+            || {
+                rayon::join(
+                    || {
+                        timed(|| {
+                            let mut stats = UpdateStats::default();
+                            self.critic_grads(cfg, b, idx, &next_idx, &u, &mut stats).map(|g| (g, stats))
+                        })
+                    },
+                    || timed(|| self.shared_disc_grads(disc_windows)),
+                )
+            },
+        );
+        let joined = joined.elapsed().as_secs_f64();
+        let (mut g_actor, mut g_std, mut stats) = actor?;
+        let (g_critic, critic_stats) = critic?;
+        let (g_disc, disc_stats) = disc?;
+        stats.value = critic_stats.value;
+        stats.l2c2_value = critic_stats.l2c2_value;
+        let disc_ran = disc_stats.is_some();
+        stats.disc = disc_stats.unwrap_or_default();
+        // The parts overlapped: the discriminator is charged its share of the joined wall time
+        // in proportion to its own run time.
+        stats.disc_seconds = draw_seconds + joined * tdisc / (ta + tc + tdisc).max(1e-12);
+        if cfg.ppo.schedule == LrSchedule::Adaptive && stats.kl.is_finite() {
+            let target = cfg.ppo.desired_kl as f64;
+            if stats.kl > 2.0 * target {
+                self.lr = (self.lr / 1.5).max(cfg.ppo.lr_min);
+            } else if stats.kl > 0.0 && stats.kl < 0.5 * target {
+                self.lr = (self.lr * 1.5).min(cfg.ppo.lr_max);
+            }
+        }
+        let mut g_critic = g_critic;
+        let losses_finite = [
+            stats.surrogate,
+            stats.value,
+            stats.l2c2_policy,
+            stats.l2c2_value,
+            stats.disc.loss,
+            stats.disc.penalty,
+        ]
+        .iter()
+        .all(|v| v.is_finite());
+        let norm = clip_grad_norm(&mut [&mut g_actor, &mut g_std, &mut g_critic], cfg.ppo.max_grad_norm);
+        stats.grad_norm = norm as f64;
+        if !losses_finite || !norm.is_finite() || g_disc.iter().any(|g| !g.is_finite()) {
+            stats.skipped_steps = 1;
+            tracing::warn!(kl = stats.kl, norm, "non-finite loss or gradient: minibatch step skipped");
+            return Ok(stats);
+        }
+        let lr = self.lr;
+        self.opt.actor.step(self.ac.actor.params_mut(), &g_actor, lr);
+        self.opt.std.step(&mut self.ac.std, &g_std, lr);
+        self.opt.critic.step(self.ac.critic.params_mut(), &g_critic, lr);
+        if let (true, Some(disc)) = (disc_ran, &mut self.disc) {
+            disc.apply_step(&mut self.opt.disc_trunk, &mut self.opt.disc_head, &g_disc, lr);
+        }
+        Ok(stats)
+    }
+
+    /// The actor's part of a minibatch step: KL to the rollout's policy, the clipped surrogate
+    /// with the entropy bonus, the reference-action term, L2C2; returns the actor's and the
+    /// standard deviations' gradients and the statistics it fills.
+    fn actor_grads(
+        &self,
+        cfg: &LearnConfig,
+        b: &RolloutBatch,
+        idx: &[usize],
+        next_idx: &[usize],
+        u: &[f32],
+    ) -> Result<(Vec<f32>, Vec<f32>, UpdateStats), LearnError> {
         let (ppo, l2c2) = (&cfg.ppo, &cfg.l2c2);
         let n = idx.len();
         let na = self.ac.std.len();
-        let obs = b.actor_obs.gather_rows(idx);
-        let u: Vec<f32> = idx.iter().map(|&i| rng.random_range(-1.0f32..1.0) * b.not_done[i]).collect();
-        let cache = self.ac.actor.forward(obs)?;
+        let cache = self.ac.actor.forward(b.actor_obs.gather_rows(idx))?;
         let std = self.ac.effective_std();
         let mean = &cache.output().data;
         let old_means = b.means.gather_rows(idx);
@@ -228,14 +308,6 @@ impl Learner {
             .map(|i| gaussian_kl(old_means.row(i), &b.std, &mean[i * na..(i + 1) * na], &std))
             .sum::<f64>()
             / n as f64;
-        if ppo.schedule == LrSchedule::Adaptive && kl.is_finite() {
-            let target = ppo.desired_kl as f64;
-            if kl > 2.0 * target {
-                self.lr = (self.lr / 1.5).max(ppo.lr_min);
-            } else if kl > 0.0 && kl < 0.5 * target {
-                self.lr = (self.lr * 1.5).min(ppo.lr_max);
-            }
-        }
         let actions = b.actions.gather_rows(idx);
         let old_lp: Vec<f32> = idx.iter().map(|&i| b.log_probs[i]).collect();
         let adv: Vec<f32> = idx.iter().map(|&i| b.advantages[i]).collect();
@@ -274,9 +346,8 @@ impl Learner {
                 stats.reference_action_mse = loss / coef * n as f64 / labelled as f64;
             }
         }
-        let next_idx: Vec<usize> = idx.iter().map(|&i| i + b.num_envs).collect();
         if l2c2.enabled {
-            let mixed = mix(&b.actor_obs, idx, &next_idx, &u);
+            let mixed = mix(&b.actor_obs, idx, next_idx, u);
             let cm = self.ac.actor.forward(mixed)?;
             let (l, ga, gb) = smoothness_loss(mean, &cm.output().data, l2c2.policy_coef as f64);
             stats.l2c2_policy = l;
@@ -284,54 +355,47 @@ impl Learner {
             self.ac.actor.backward(&cm, &Matrix { rows: n, cols: na, data: gb }, &mut g_actor, false)?;
         }
         self.ac.actor.backward(&cache, &d_mean, &mut g_actor, false)?;
-        let g_critic = self.critic_grads(cfg, b, idx, &next_idx, &u, &mut stats)?;
-        let mut g_disc = vec![0.0f32; self.disc.as_ref().map_or(0, |d| d.net.num_params())];
-        let shared = cfg.amp.optimizer == DiscOptimizer::Shared;
-        let mut disc_ran = false;
-        let td = std::time::Instant::now();
-        if let (true, Some(disc), Some(amp), Some(source)) =
-            (shared, &self.disc, &b.amp, expert.as_deref_mut())
-        {
-            let policy = match replay {
-                Some(r) if r.len > 0 => Some(r.sample(n, rng)),
-                _ => {
-                    let valid: Vec<usize> = idx.iter().copied().filter(|&i| b.amp_valid[i]).collect();
-                    (!valid.is_empty()).then(|| amp.gather_rows(&valid))
-                }
-            };
-            if let Some(policy) = policy {
-                let reference = expert_windows(source, policy.rows, amp.cols, rng)?;
-                stats.disc = disc.loss_and_grad(reference, policy, &mut g_disc)?;
-                disc_ran = true;
+        Ok((g_actor, g_std, stats))
+    }
+
+    /// With `amp.optimizer = "shared"`: the policy windows of this minibatch (from the replay
+    /// buffer when on, else the minibatch's valid windows) and as many reference windows.
+    fn shared_disc_windows<'s>(
+        &self,
+        cfg: &LearnConfig,
+        b: &RolloutBatch,
+        idx: &[usize],
+        expert: &mut Option<&mut (dyn ExpertSource + 's)>,
+        replay: Option<&ReplayBuffer>,
+        rng: &mut ChaCha8Rng,
+    ) -> Result<Option<(Matrix, Matrix)>, LearnError> {
+        let (true, Some(_), Some(amp), Some(source)) =
+            (cfg.amp.optimizer == DiscOptimizer::Shared, &self.disc, &b.amp, expert.as_deref_mut())
+        else {
+            return Ok(None);
+        };
+        let policy = match replay {
+            Some(r) if r.len > 0 => Some(r.sample(idx.len(), rng)),
+            _ => {
+                let valid: Vec<usize> = idx.iter().copied().filter(|&i| b.amp_valid[i]).collect();
+                (!valid.is_empty()).then(|| amp.gather_rows(&valid))
             }
-        }
-        stats.disc_seconds = td.elapsed().as_secs_f64();
-        let mut g_critic = g_critic;
-        let losses_finite = [
-            stats.surrogate,
-            stats.value,
-            stats.l2c2_policy,
-            stats.l2c2_value,
-            stats.disc.loss,
-            stats.disc.penalty,
-        ]
-        .iter()
-        .all(|v| v.is_finite());
-        let norm = clip_grad_norm(&mut [&mut g_actor, &mut g_std, &mut g_critic], ppo.max_grad_norm);
-        stats.grad_norm = norm as f64;
-        if !losses_finite || !norm.is_finite() || g_disc.iter().any(|g| !g.is_finite()) {
-            stats.skipped_steps = 1;
-            tracing::warn!(kl, norm, "non-finite loss or gradient: minibatch step skipped");
-            return Ok(stats);
-        }
-        let lr = self.lr;
-        self.opt.actor.step(self.ac.actor.params_mut(), &g_actor, lr);
-        self.opt.std.step(&mut self.ac.std, &g_std, lr);
-        self.opt.critic.step(self.ac.critic.params_mut(), &g_critic, lr);
-        if let (true, Some(disc)) = (disc_ran, &mut self.disc) {
-            disc.apply_step(&mut self.opt.disc_trunk, &mut self.opt.disc_head, &g_disc, lr);
-        }
-        Ok(stats)
+        };
+        policy.map(|policy| Ok((expert_windows(source, policy.rows, amp.cols, rng)?, policy))).transpose()
+    }
+
+    /// The discriminator's loss and gradient on `(reference, policy)` windows; an empty gradient
+    /// of the right size and no statistics without them.
+    fn shared_disc_grads(
+        &self,
+        windows: Option<(Matrix, Matrix)>,
+    ) -> Result<(Vec<f32>, Option<DiscStats>), LearnError> {
+        let mut g = vec![0.0f32; self.disc.as_ref().map_or(0, |d| d.net.num_params())];
+        let stats = match (&self.disc, windows) {
+            (Some(disc), Some((reference, policy))) => Some(disc.loss_and_grad(reference, policy, &mut g)?),
+            _ => None,
+        };
+        Ok((g, stats))
     }
 
     /// `amp.optimizer = "own"`: `amp.updates_per_iteration` discriminator steps of
@@ -430,6 +494,13 @@ impl Learner {
         critic.backward(&cache, &dv, &mut g, false)?;
         Ok(g)
     }
+}
+
+/// Runs `f` and returns its result with its wall time (s).
+fn timed<T>(f: impl FnOnce() -> T) -> (T, f64) {
+    let t = std::time::Instant::now();
+    let out = f();
+    (out, t.elapsed().as_secs_f64())
 }
 
 /// `o + u·(o_next − o)` row by row (L2C2's mixed observation; `u` already masked by not-done).

@@ -107,7 +107,8 @@ pub enum DataCommand {
     Inspect {
         /// Clip (`.pt` or `.clip.npz`).
         clip: PathBuf,
-        /// PNG to write (default: next to the clip, `<name>.png`).
+        /// PNG to write (default: `<clip name>.png` in the current folder; the data folder may be
+        /// shared or read-only, so nothing is written next to the clip).
         #[arg(long)]
         png: Option<PathBuf>,
         /// Print the summary as JSON.
@@ -175,7 +176,7 @@ impl DataCommand {
                 } else {
                     print!("{}", s.to_text());
                 }
-                let png = png.unwrap_or_else(|| clip.with_file_name(format!("{}.png", c.name)));
+                let png = png.unwrap_or_else(|| PathBuf::from(format!("{}.png", c.name)));
                 write_png(&c, &png).map_err(anyhow::Error::msg)?;
                 say!("wrote {}", png.display());
                 Ok(())
