@@ -164,3 +164,49 @@ fn the_upright_assist_does_not_make_the_open_loop_replay_sit() {
     println!("assisted, sitDown clip states: {successes} successes, {ended} ended, {reasons:?}");
     assert!((10..=30).contains(&successes), "{successes} {ended} {reasons:?}");
 }
+
+/// The harness (`env.assist.harness`) at full strength carries the open-loop replay along the
+/// clip: from in-distribution default starts (the chair placed as the clip places it) every
+/// episode lasts to its time-out just after the longest clip (8.9 s), where the same replay
+/// without it tilts over every time (above). Measured (8 envs, seed 3): with the harness 8 of 8
+/// time-outs, 1 of them inside the success test (the open-loop joints do not place the pelvis
+/// within 10 cm and 15°; a trained policy under the harness does in 60–85 % of its episodes,
+/// BENCHMARKS.md "sit_down carried by a harness"); without it 8 of 8 tilts.
+#[test]
+fn the_harness_keeps_the_open_loop_replay_up() {
+    let Some(assets) = physhsi_assets::for_test("the_harness_keeps_the_open_loop_replay_up") else {
+        return;
+    };
+    let starts = [
+        "task.rsi.reference_probability=0.0",
+        "task.scene.mode=in_distribution",
+        "task.episode_length_s=9.5",
+        "learn.reference_actions.weight=1.0",
+    ];
+    let harness = [
+        "env.assist.harness=[2000.0, 200.0, 500.0, 10.0]",
+        "env.assist.full_until_env_steps=1000000000",
+        "env.assist.zero_at_env_steps=2000000000",
+    ];
+    let outcomes = |sets: &[&str]| {
+        let mut env = still_sit_down_env(&assets, sets);
+        env.set_training_progress(0);
+        let mut obs = env.reset(3).unwrap();
+        let mut ended = [false; ENVS];
+        let mut out_of = Vec::new();
+        for _ in 0..480 {
+            let out = env.step(&obs.reference_actions.as_ref().unwrap().actions).unwrap();
+            for ep in out.episodes.iter().filter(|ep| !std::mem::replace(&mut ended[ep.env], true)) {
+                out_of.push((ep.success == Some(true), ep.reason.clone()));
+            }
+            obs = out.obs;
+        }
+        out_of
+    };
+    let carried = outcomes(&[&starts[..], &harness[..]].concat());
+    let alone = outcomes(&starts);
+    println!("with the harness: {carried:?}\nwithout: {alone:?}");
+    let ends = |o: &[(bool, String)], reason: &str| o.iter().filter(|(_, r)| r == reason).count();
+    assert_eq!(ends(&carried, "time_out"), ENVS, "the harness should keep every replay up: {carried:?}");
+    assert_eq!(ends(&alone, "tilt"), ENVS, "without it every replay tilts over: {alone:?}");
+}

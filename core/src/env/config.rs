@@ -31,8 +31,13 @@ pub struct EnvConfig {
 /// substep (measured, [`AssistConfig::validate`]).
 pub const MAX_DAMPING_TIMES_DT: f32 = 0.05;
 
+/// Largest `harness` linear damping · `sim.dt` (N·s²/m): 200 N·s/m at the 5 ms substep, the
+/// value `physhsi data contact-fidelity` runs stably with (higher was not tried).
+pub const MAX_LINEAR_DAMPING_TIMES_DT: f32 = 1.0;
+
 /// A training aid, not in the paper: an upright spring on the pelvis
-/// ([`physhsi_sim::UprightAssist`]) at full strength until the run has taken
+/// ([`physhsi_sim::UprightAssist`]) and/or a harness that carries the pelvis along the clip the
+/// episode re-enacts ([`physhsi_sim::PelvisHarness`]), at full strength until the run has taken
 /// `full_until_env_steps` env steps, then weakened linearly to nothing at `zero_at_env_steps`
 /// ("helping hand" curricula, e.g. HoST's pulling force for standing up). The strength follows
 /// the learner's env-step count ([`physhsi_learn::env::VecEnv::set_training_progress`]), so a
@@ -45,6 +50,12 @@ pub struct AssistConfig {
     pub upright_stiffness: f32,
     /// Torque per rad/s of pelvis roll and pitch rate at full strength (N·m·s/rad).
     pub upright_damping: f32,
+    /// The harness's gains at full strength: stiffness (N/m), damping (N·s/m), angular
+    /// stiffness (N·m/rad), angular damping (N·m·s/rad); all 0 = off. Its target is the pelvis
+    /// of the clip the episode re-enacts ([`crate::task::TaskEnv::tracked_clip`]) one control
+    /// step ahead (the clip's last frame once it has ended), placed relative to the task's object
+    /// as the clip has it relative to its own; episodes that follow no clip get none.
+    pub harness: [f32; 4],
     /// Env steps (all envs together) at full strength.
     pub full_until_env_steps: u64,
     /// Env steps at which the strength has fallen linearly to 0.
@@ -53,14 +64,20 @@ pub struct AssistConfig {
 
 impl Default for AssistConfig {
     fn default() -> Self {
-        Self { upright_stiffness: 0.0, upright_damping: 0.0, full_until_env_steps: 0, zero_at_env_steps: 0 }
+        Self {
+            upright_stiffness: 0.0,
+            upright_damping: 0.0,
+            harness: [0.0; 4],
+            full_until_env_steps: 0,
+            zero_at_env_steps: 0,
+        }
     }
 }
 
 impl AssistConfig {
     /// Whether the config applies any assistance at all.
     pub fn enabled(&self) -> bool {
-        self.gains().is_active() && self.zero_at_env_steps > 0
+        (self.gains().is_active() || self.harness.iter().any(|g| *g != 0.0)) && self.zero_at_env_steps > 0
     }
 
     /// The full-strength gains.
@@ -88,7 +105,19 @@ impl AssistConfig {
         crate::config::check_non_negative([
             ("env.assist.upright_stiffness", self.upright_stiffness),
             ("env.assist.upright_damping", self.upright_damping),
+            ("env.assist.harness[0] (stiffness)", self.harness[0]),
+            ("env.assist.harness[1] (damping)", self.harness[1]),
+            ("env.assist.harness[2] (angular stiffness)", self.harness[2]),
+            ("env.assist.harness[3] (angular damping)", self.harness[3]),
         ])?;
+        anyhow::ensure!(
+            self.harness[3] * dt <= MAX_DAMPING_TIMES_DT
+                && self.harness[1] * dt <= MAX_LINEAR_DAMPING_TIMES_DT,
+            "env.assist.harness = {:?}: with sim.dt = {dt} s the explicit damping on the pelvis is unstable (expected at most {} N·s/m and {} N·m·s/rad)",
+            self.harness,
+            MAX_LINEAR_DAMPING_TIMES_DT / dt,
+            MAX_DAMPING_TIMES_DT / dt
+        );
         anyhow::ensure!(
             self.upright_damping * dt <= MAX_DAMPING_TIMES_DT,
             "env.assist.upright_damping = {}: with sim.dt = {dt} s the explicit damping on the pelvis is unstable (expected at most {} N·m·s/rad)",
@@ -131,6 +160,7 @@ mod tests {
             upright_damping: 40.0,
             full_until_env_steps: 1_000,
             zero_at_env_steps: 3_000,
+            ..Default::default()
         };
         assert_eq!(a.strength(0), 1.0);
         assert_eq!(a.strength(1_000), 1.0);
@@ -140,6 +170,23 @@ mod tests {
         assert_eq!(a.strength(10_000), 0.0);
         assert_eq!(AssistConfig::default().strength(0), 0.0);
         assert_eq!(AssistConfig { upright_stiffness: 0.0, upright_damping: 0.0, ..a }.strength(0), 0.0);
+    }
+
+    #[test]
+    fn the_harness_alone_enables_the_assist_and_its_damping_is_bounded() {
+        let a = AssistConfig {
+            harness: [2000.0, 200.0, 500.0, 10.0],
+            zero_at_env_steps: 10,
+            ..Default::default()
+        };
+        assert!(a.enabled() && a.validate(0.005).is_ok());
+        let e = AssistConfig { harness: [2000.0, 400.0, 500.0, 10.0], ..a }
+            .validate(0.005)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("env.assist.harness") && e.contains("200 N·s/m"), "{e}");
+        let e = AssistConfig { harness: [-1.0, 0.0, 0.0, 0.0], ..a }.validate(0.005).unwrap_err().to_string();
+        assert!(e.contains("env.assist.harness[0]"), "{e}");
     }
 
     #[test]

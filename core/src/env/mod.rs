@@ -20,7 +20,7 @@ pub(crate) use slot::Perceived;
 pub use crate::task::reset::{ResetConfig, default_state, reference_state};
 pub use amp::frame_features;
 pub use capture::{StepMemory, capture, remember};
-pub use config::{AssistConfig, EnvConfig, MAX_DAMPING_TIMES_DT};
+pub use config::{AssistConfig, EnvConfig, MAX_DAMPING_TIMES_DT, MAX_LINEAR_DAMPING_TIMES_DT};
 pub use expert::MotionExpert;
 
 use crate::observe::{ObservationConfig, PolicyInput};
@@ -173,6 +173,7 @@ impl TaskVecEnv {
             reference: build.motion.clone(),
             tracks_reference,
             offers_reference_actions: false,
+            harness: [0.0; 4],
             dt,
         };
         Ok(Self {
@@ -436,8 +437,9 @@ impl VecEnv for TaskVecEnv {
         Err(EnvError::StateUnsupported("simulated task environments cannot restore a saved state".into()))
     }
 
-    /// Sets the upright assist on every world for the next steps from the training's env-step
-    /// count ([`AssistConfig::strength`]); worlds keep it across episode resets and rebuilds.
+    /// Sets the upright assist on every world and the harness's gains for the next steps from
+    /// the training's env-step count ([`AssistConfig::strength`]); worlds keep the upright
+    /// assist across episode resets and rebuilds, and the slots aim the harness every step.
     fn set_training_progress(&mut self, env_steps: u64) {
         let assist = &self.shared.cfg.assist;
         if !assist.enabled() {
@@ -446,10 +448,11 @@ impl VecEnv for TaskVecEnv {
         let strength = assist.strength(env_steps);
         let tenth = (10.0 * strength).ceil() as u8;
         if self.assist_tenth_logged != Some(tenth) {
-            tracing::info!(env_steps, strength = format!("{strength:.2}"), "upright assist");
+            tracing::info!(env_steps, strength = format!("{strength:.2}"), "training assist");
             self.assist_tenth_logged = Some(tenth);
         }
         let gains = assist.gains().scaled(strength);
+        self.shared.harness = assist.harness.map(|g| g * strength);
         for slot in &mut self.slots {
             slot.world.set_upright_assist(gains);
         }

@@ -9,10 +9,10 @@ use crate::task::{
     EstimateState, JointVec, NUM_JOINTS, ObjectEstimate, ReferencePelvis, ReferenceTarget, Snapshot, TaskEnv,
     WeightedReward, estimate_in_base,
 };
-use physhsi_math::{heading, heading_quat};
+use physhsi_math::{Vec3, heading, heading_quat};
 use physhsi_motion::features::AmpLayout;
 use physhsi_motion::library::{MotionLib, MotionState};
-use physhsi_sim::{DomainRandomization, World};
+use physhsi_sim::{DomainRandomization, PelvisHarness, World};
 use rand_chacha::ChaCha8Rng;
 use std::sync::Arc;
 
@@ -47,8 +47,19 @@ pub struct Shared {
     pub tracks_reference: bool,
     /// The learner asked for reference actions ([`Slot::reference_action`]).
     pub offers_reference_actions: bool,
+    /// The pelvis harness's gains now ([`super::AssistConfig::harness`] at the schedule's
+    /// strength); all 0 = none.
+    pub harness: [f32; 4],
     /// Control step (s).
     pub dt: f32,
+}
+
+/// The episode's start pelvis and the clip's, and the heading turn from the clip's to it.
+#[derive(Debug, Clone, Copy)]
+struct HarnessOrigin {
+    pelvis: Vec3,
+    clip_pelvis: Vec3,
+    turn: physhsi_math::Quat,
 }
 
 /// What one slot produced in one step.
@@ -114,6 +125,8 @@ pub struct Slot {
     last_obs: (Vec<f32>, Vec<f32>),
     /// The clip the episode re-enacts and its start time ([`TaskEnv::tracked_clip`]).
     tracked: Option<(usize, f32)>,
+    /// Where the harness carries the clip's path to ([`Slot::aim_harness`]).
+    harness_origin: Option<HarnessOrigin>,
 }
 
 impl Slot {
@@ -133,6 +146,7 @@ impl Slot {
             amp_frames: 0,
             last_obs: (Vec::new(), Vec::new()),
             tracked: None,
+            harness_origin: None,
         }
     }
 
@@ -174,6 +188,7 @@ impl Slot {
             window.push(&f);
         }
         self.amp_frames = 1;
+        self.aim_harness(&s, shared);
         let obs = (shared.actor_input.assemble(&self.history, &current), self.critic_obs(&s, shared));
         self.last_obs = obs.clone();
         Ok(obs)
@@ -255,6 +270,7 @@ impl Slot {
         s.stage = self.task.stage();
         s.task_state = self.task.task_state();
         s.reference = self.reference_target(&s, shared);
+        self.aim_harness(&s, shared);
         for (k, w) in shared.rewards.iter().enumerate() {
             let v = w.term.compute(&s);
             if v.is_finite() {
@@ -328,6 +344,41 @@ impl Slot {
             _ => None,
         };
         Some(ReferenceTarget { q, pelvis })
+    }
+
+    /// Points the world's pelvis harness at the tracked clip's pelvis one control step after
+    /// `s` (the end of the next step), the clip's path carried over to where this episode
+    /// started (its horizontal displacement and heading change from the clip's start frame
+    /// applied to the episode's start pelvis; heights and tilts as in the clip), with the
+    /// harness's current gains; none when they are 0 or the episode follows no clip. At the
+    /// episode's start (`self.step == 0`) it records that origin.
+    fn aim_harness(&mut self, s: &Snapshot, shared: &Shared) {
+        if shared.harness.iter().all(|g| *g == 0.0) {
+            self.world.set_pelvis_harness(None);
+            return;
+        }
+        if self.step == 0 {
+            self.harness_origin = self.tracked_state(shared, 0).map(|(clip, _)| HarnessOrigin {
+                pelvis: s.base.pos,
+                clip_pelvis: clip.root_pos,
+                turn: heading_quat(&s.base.rot) * heading_quat(&clip.root_rot).inverse(),
+            });
+        }
+        let harness = self.harness_origin.as_ref().zip(self.tracked_state(shared, 1)).map(|(o, (at, _))| {
+            let shift = o.turn * (at.root_pos - o.clip_pelvis);
+            let [stiffness, damping, angular_stiffness, angular_damping] = shared.harness;
+            PelvisHarness {
+                pos: Vec3::new(o.pelvis.x + shift.x, o.pelvis.y + shift.y, at.root_pos.z),
+                rot: o.turn * at.root_rot,
+                lin_vel: o.turn * at.lin_vel,
+                ang_vel: o.turn * at.ang_vel,
+                stiffness,
+                damping,
+                angular_stiffness,
+                angular_damping,
+            }
+        });
+        self.world.set_pelvis_harness(harness);
     }
 
     /// The action whose PD targets are the tracked clip's joints one control step after the
