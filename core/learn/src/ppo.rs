@@ -241,7 +241,7 @@ impl Learner {
         );
         let joined = joined.elapsed().as_secs_f64();
         let (mut g_actor, mut g_std, mut stats) = actor?;
-        let (g_critic, critic_stats) = critic?;
+        let (mut g_critic, critic_stats) = critic?;
         let (g_disc, disc_stats) = disc?;
         stats.value = critic_stats.value;
         stats.l2c2_value = critic_stats.l2c2_value;
@@ -258,7 +258,6 @@ impl Learner {
                 self.lr = (self.lr * 1.5).min(cfg.ppo.lr_max);
             }
         }
-        let mut g_critic = g_critic;
         let losses_finite = [
             stats.surrogate,
             stats.value,

@@ -35,7 +35,7 @@ use crate::config::{layered, parse_set, section, to_table};
 use clap::Args;
 use physhsi_assets::Assets;
 use physhsi_files::say;
-use physhsi_math::{Quat, Vec3, heading, wrap_angle};
+use physhsi_math::{Quat, Vec3, heading, quat_from_xyzw, wrap_angle};
 use physhsi_motion::library::{LibraryOptions, MotionLib, MotionState};
 use physhsi_motion::skills::SkillConfig;
 use physhsi_sim::{Body, G1Model, Link, ModelOptions, PelvisHarness, RobotStateWrite, SimConfig, World};
@@ -255,7 +255,6 @@ fn upright(world: &World) -> bool {
     r.root_pos.z > UPRIGHT_MIN_HEIGHT && tilt < UPRIGHT_MAX_TILT
 }
 
-/// The starts of `skill`'s clips with their PD and harness targets.
 /// The feet of the clip's state `s` by `model`'s forward kinematics.
 fn clip_feet(model: &G1Model, s: &MotionState) -> [FootSample; 2] {
     let mut q = [0.0; 29];
@@ -266,6 +265,7 @@ fn clip_feet(model: &G1Model, s: &MotionState) -> [FootSample; 2] {
     })
 }
 
+/// The starts of `skill`'s clips with their PD and harness targets.
 fn starts(
     model: &G1Model,
     lib: &MotionLib,
@@ -334,7 +334,7 @@ fn starts(
 }
 
 fn quat_wxyz([w, x, y, z]: [f32; 4]) -> Quat {
-    Quat::from_quaternion(nalgebra::Quaternion::new(w, x, y, z))
+    quat_from_xyzw([x, y, z, w])
 }
 
 /// The harness toward `row` of [`Start::root_targets`] with `gains`; `None` when all are 0.

@@ -53,8 +53,8 @@ pub struct AssistConfig {
     /// The harness's gains at full strength: stiffness (N/m), damping (N·s/m), angular
     /// stiffness (N·m/rad), angular damping (N·m·s/rad); all 0 = off. Its target is the pelvis
     /// of the clip the episode re-enacts ([`crate::task::TaskEnv::tracked_clip`]) one control
-    /// step ahead (the clip's last frame once it has ended), placed relative to the task's object
-    /// as the clip has it relative to its own; episodes that follow no clip get none.
+    /// step ahead (the clip's last frame once it has ended), the clip's path carried over to
+    /// where the episode started; episodes that follow no clip get none.
     pub harness: [f32; 4],
     /// Env steps (all envs together) at full strength.
     pub full_until_env_steps: u64,

@@ -125,7 +125,7 @@ pub struct Slot {
     last_obs: (Vec<f32>, Vec<f32>),
     /// The clip the episode re-enacts and its start time ([`TaskEnv::tracked_clip`]).
     tracked: Option<(usize, f32)>,
-    /// Where the harness carries the clip's path to ([`Slot::aim_harness`]).
+    /// Where the harness carries the clip's path to ([`Slot::harness_origin_at`]).
     harness_origin: Option<HarnessOrigin>,
 }
 
@@ -188,7 +188,8 @@ impl Slot {
             window.push(&f);
         }
         self.amp_frames = 1;
-        self.aim_harness(&s, shared);
+        self.harness_origin = self.harness_origin_at(&s, shared);
+        self.aim_harness(shared);
         let obs = (shared.actor_input.assemble(&self.history, &current), self.critic_obs(&s, shared));
         self.last_obs = obs.clone();
         Ok(obs)
@@ -270,7 +271,7 @@ impl Slot {
         s.stage = self.task.stage();
         s.task_state = self.task.task_state();
         s.reference = self.reference_target(&s, shared);
-        self.aim_harness(&s, shared);
+        self.aim_harness(shared);
         for (k, w) in shared.rewards.iter().enumerate() {
             let v = w.term.compute(&s);
             if v.is_finite() {
@@ -346,23 +347,30 @@ impl Slot {
         Some(ReferenceTarget { q, pelvis })
     }
 
-    /// Points the world's pelvis harness at the tracked clip's pelvis one control step after
-    /// `s` (the end of the next step), the clip's path carried over to where this episode
-    /// started (its horizontal displacement and heading change from the clip's start frame
-    /// applied to the episode's start pelvis; heights and tilts as in the clip), with the
-    /// harness's current gains; none when they are 0 or the episode follows no clip. At the
-    /// episode's start (`self.step == 0`) it records that origin.
-    fn aim_harness(&mut self, s: &Snapshot, shared: &Shared) {
+    /// Where an episode starting in `s` carries the tracked clip's path to (its start pelvis,
+    /// the clip's, and the heading turn between them); `None` without a harness in the config or
+    /// a clip to follow.
+    fn harness_origin_at(&self, s: &Snapshot, shared: &Shared) -> Option<HarnessOrigin> {
+        if shared.cfg.assist.harness.iter().all(|g| *g == 0.0) {
+            return None;
+        }
+        self.tracked_state(shared, 0).map(|(clip, _)| HarnessOrigin {
+            pelvis: s.base.pos,
+            clip_pelvis: clip.root_pos,
+            turn: heading_quat(&s.base.rot) * heading_quat(&clip.root_rot).inverse(),
+        })
+    }
+
+    /// Points the world's pelvis harness at the tracked clip's pelvis one control step ahead
+    /// (the end of the next step), the clip's path carried over to where this episode
+    /// started ([`Slot::harness_origin_at`]: its horizontal displacement and heading change from
+    /// the clip's start frame applied to the episode's start pelvis; heights and tilts as in the
+    /// clip), with the harness's current gains; none when they are 0 or the episode follows no
+    /// clip.
+    fn aim_harness(&mut self, shared: &Shared) {
         if shared.harness.iter().all(|g| *g == 0.0) {
             self.world.set_pelvis_harness(None);
             return;
-        }
-        if self.step == 0 {
-            self.harness_origin = self.tracked_state(shared, 0).map(|(clip, _)| HarnessOrigin {
-                pelvis: s.base.pos,
-                clip_pelvis: clip.root_pos,
-                turn: heading_quat(&s.base.rot) * heading_quat(&clip.root_rot).inverse(),
-            });
         }
         let harness = self.harness_origin.as_ref().zip(self.tracked_state(shared, 1)).map(|(o, (at, _))| {
             let shift = o.turn * (at.root_pos - o.clip_pelvis);

@@ -83,8 +83,6 @@ pub struct World {
     max_abs_tau: JointArray,
     assist: UprightAssist,
     harness: Option<PelvisHarness>,
-    /// Whether the pelvis still carries the harness's force of the last substep.
-    harness_force_applied: bool,
     blown: Option<BlowUp>,
 }
 
@@ -113,7 +111,6 @@ impl World {
             max_abs_tau: [0.0; NUM_JOINTS],
             assist: UprightAssist::OFF,
             harness: None,
-            harness_force_applied: false,
             blown: None,
         };
         world.reset_delay_buffer();
@@ -255,9 +252,16 @@ impl World {
         self.assist = assist;
     }
 
-    /// Sets the pelvis harness applied on every following substep (a measurement aid,
-    /// [`PelvisHarness`]; `None`, the default, applies nothing).
+    /// Sets the pelvis harness applied on every following substep (a training and measurement
+    /// aid, [`PelvisHarness`]; `None`, the default, applies nothing and takes its last force off
+    /// the pelvis).
     pub fn set_pelvis_harness(&mut self, harness: Option<PelvisHarness>) {
+        if harness.is_none()
+            && self.harness.is_some()
+            && let Some(rb) = self.physics.bodies.get_mut(self.robot.bodies[0])
+        {
+            rb.reset_forces(false);
+        }
         self.harness = harness;
     }
 
@@ -479,15 +483,15 @@ impl World {
     /// [`World::apply_torques`] has reset the bodies' torques for this substep; the harness's
     /// force, the only force the world applies, is replaced here every substep).
     fn apply_assist(&mut self) {
-        if !self.assist.is_active() && self.harness.is_none() && !self.harness_force_applied {
+        if !self.assist.is_active() && self.harness.is_none() {
             return;
         }
         if let Some(rb) = self.physics.bodies.get_mut(self.robot.bodies[0]) {
-            rb.reset_forces(false);
             let rot = crate::convert::quat_na(rb.position().rotation);
             let ang_vel = vec_na(rb.angvel());
             let mut torque = self.assist.torque(&rot, &ang_vel);
             if let Some(h) = &self.harness {
+                rb.reset_forces(false);
                 let pos = vec_na(rb.position().translation);
                 let lin_vel = vec_na(rb.velocity_at_point(rb.position().translation));
                 let (force, harness_torque) = h.wrench(&pos, &rot, &lin_vel, &ang_vel);
@@ -496,7 +500,6 @@ impl World {
             }
             rb.add_torque(vec_rp(&torque), false);
         }
-        self.harness_force_applied = self.harness.is_some();
     }
 
     /// Rebuilds the rapier state from scratch (after an engine panic): robot at the default
