@@ -171,7 +171,11 @@ fn the_upright_assist_does_not_make_the_open_loop_replay_sit() {
 /// without it tilts over every time (above). Measured (8 envs, seed 3): with the harness 8 of 8
 /// time-outs, 1 of them inside the success test (the open-loop joints do not place the pelvis
 /// within 10 cm and 15°; a trained policy under the harness does in 60–85 % of its episodes,
-/// BENCHMARKS.md "sit_down carried by a harness"); without it 8 of 8 tilts.
+/// BENCHMARKS.md "sit_down carried by a harness"); without it 8 of 8 tilts. With a share of
+/// the harness drawn per episode (`env.assist.harness_per_episode = "uniform"`) some replays
+/// stay up and others tilt (measured: 4 tilts, 4 time-outs), so a share that the slot ignored,
+/// or applied to every env alike, fails here (mutation checked: with the share ignored, 8 of 8
+/// time-outs).
 #[test]
 fn the_harness_keeps_the_open_loop_replay_up() {
     let Some(assets) = physhsi_assets::for_test("the_harness_keeps_the_open_loop_replay_up") else {
@@ -205,8 +209,16 @@ fn the_harness_keeps_the_open_loop_replay_up() {
     };
     let carried = outcomes(&[&starts[..], &harness[..]].concat());
     let alone = outcomes(&starts);
-    println!("with the harness: {carried:?}\nwithout: {alone:?}");
+    let drawn =
+        outcomes(&[&starts[..], &harness[..], &["env.assist.harness_per_episode=\"uniform\""]].concat());
+    println!("with the harness: {carried:?}\nwithout: {alone:?}\nat a share drawn per episode: {drawn:?}");
     let ends = |o: &[(bool, String)], reason: &str| o.iter().filter(|(_, r)| r == reason).count();
     assert_eq!(ends(&carried, "time_out"), ENVS, "the harness should keep every replay up: {carried:?}");
     assert_eq!(ends(&alone, "tilt"), ENVS, "without it every replay tilts over: {alone:?}");
+    // Each episode's share of the harness is its own: the weakly held replays tilt, the
+    // strongly held ones stay up.
+    assert!(
+        ends(&drawn, "tilt") > 0 && ends(&drawn, "time_out") > 0,
+        "a share drawn per episode should keep some replays up and let others fall: {drawn:?}"
+    );
 }

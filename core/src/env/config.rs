@@ -56,10 +56,35 @@ pub struct AssistConfig {
     /// step ahead (the clip's last frame once it has ended), the clip's path carried over to
     /// where the episode started; episodes that follow no clip get none.
     pub harness: [f32; 4],
+    /// How much of the schedule's strength each episode's harness gets.
+    pub harness_per_episode: HarnessShare,
     /// Env steps (all envs together) at full strength.
     pub full_until_env_steps: u64,
     /// Env steps at which the strength has fallen linearly to 0.
     pub zero_at_env_steps: u64,
+}
+
+/// The share of the schedule's harness strength an episode gets
+/// ([`AssistConfig::harness_per_episode`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HarnessShare {
+    /// Every episode gets the schedule's strength.
+    Full,
+    /// Each episode draws its share from U(0, 1) at its reset (domain randomization of the
+    /// aid): at every stage of training some episodes are nearly unassisted, so a policy that
+    /// leans on the harness loses in them, and one that needs no harness is best in all.
+    Uniform,
+}
+
+impl HarnessShare {
+    /// The share for a new episode; draws from `rng` only for [`HarnessShare::Uniform`].
+    pub fn draw(self, rng: &mut impl rand::Rng) -> f32 {
+        match self {
+            Self::Full => 1.0,
+            Self::Uniform => rng.random::<f32>(),
+        }
+    }
 }
 
 impl Default for AssistConfig {
@@ -68,6 +93,7 @@ impl Default for AssistConfig {
             upright_stiffness: 0.0,
             upright_damping: 0.0,
             harness: [0.0; 4],
+            harness_per_episode: HarnessShare::Full,
             full_until_env_steps: 0,
             zero_at_env_steps: 0,
         }
@@ -170,6 +196,25 @@ mod tests {
         assert_eq!(a.strength(10_000), 0.0);
         assert_eq!(AssistConfig::default().strength(0), 0.0);
         assert_eq!(AssistConfig { upright_stiffness: 0.0, upright_damping: 0.0, ..a }.strength(0), 0.0);
+    }
+
+    #[test]
+    fn a_uniform_harness_share_is_drawn_per_episode_and_a_full_one_draws_nothing() {
+        use rand::SeedableRng;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let shares: Vec<f32> = (0..4000).map(|_| HarnessShare::Uniform.draw(&mut rng)).collect();
+        assert!(shares.iter().all(|s| (0.0..1.0).contains(s)));
+        let mean = shares.iter().sum::<f32>() / shares.len() as f32;
+        assert!((mean - 0.5).abs() < 0.02, "mean share {mean}");
+        let below = shares.iter().filter(|s| **s < 0.1).count() as f32 / shares.len() as f32;
+        assert!((below - 0.1).abs() < 0.02, "share of nearly unassisted episodes {below}");
+        let mut a = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let mut b = a.clone();
+        assert_eq!(HarnessShare::Full.draw(&mut a), 1.0);
+        assert_eq!(rand::Rng::random::<u64>(&mut a), rand::Rng::random::<u64>(&mut b), "Full took a draw");
+        let cfg: AssistConfig = toml::from_str("harness_per_episode = \"uniform\"").unwrap();
+        assert_eq!(cfg.harness_per_episode, HarnessShare::Uniform);
+        assert!(toml::from_str::<AssistConfig>("harness_per_episode = \"half\"").is_err());
     }
 
     #[test]

@@ -20,7 +20,7 @@ pub(crate) use slot::Perceived;
 pub use crate::task::reset::{ResetConfig, default_state, reference_state};
 pub use amp::frame_features;
 pub use capture::{StepMemory, capture, remember};
-pub use config::{AssistConfig, EnvConfig, MAX_DAMPING_TIMES_DT, MAX_LINEAR_DAMPING_TIMES_DT};
+pub use config::{AssistConfig, EnvConfig, HarnessShare, MAX_DAMPING_TIMES_DT, MAX_LINEAR_DAMPING_TIMES_DT};
 pub use expert::MotionExpert;
 
 use crate::observe::{ObservationConfig, PolicyInput};

@@ -60,6 +60,8 @@ struct HarnessOrigin {
     pelvis: Vec3,
     clip_pelvis: Vec3,
     turn: physhsi_math::Quat,
+    /// The episode's share of the harness strength ([`super::HarnessShare`]).
+    share: f32,
 }
 
 /// What one slot produced in one step.
@@ -189,6 +191,9 @@ impl Slot {
         }
         self.amp_frames = 1;
         self.harness_origin = self.harness_origin_at(&s, shared);
+        if let Some(origin) = self.harness_origin.as_mut() {
+            origin.share = shared.cfg.assist.harness_per_episode.draw(&mut self.rng);
+        }
         self.aim_harness(shared);
         let obs = (shared.actor_input.assemble(&self.history, &current), self.critic_obs(&s, shared));
         self.last_obs = obs.clone();
@@ -358,6 +363,7 @@ impl Slot {
             pelvis: s.base.pos,
             clip_pelvis: clip.root_pos,
             turn: heading_quat(&s.base.rot) * heading_quat(&clip.root_rot).inverse(),
+            share: 1.0,
         })
     }
 
@@ -365,8 +371,8 @@ impl Slot {
     /// (the end of the next step), the clip's path carried over to where this episode
     /// started ([`Slot::harness_origin_at`]: its horizontal displacement and heading change from
     /// the clip's start frame applied to the episode's start pelvis; heights and tilts as in the
-    /// clip), with the harness's current gains; none when they are 0 or the episode follows no
-    /// clip.
+    /// clip), with the harness's current gains times the episode's share; none when they are 0
+    /// or the episode follows no clip.
     fn aim_harness(&mut self, shared: &Shared) {
         if shared.harness.iter().all(|g| *g == 0.0) {
             self.world.set_pelvis_harness(None);
@@ -374,7 +380,8 @@ impl Slot {
         }
         let harness = self.harness_origin.as_ref().zip(self.tracked_state(shared, 1)).map(|(o, (at, _))| {
             let shift = o.turn * (at.root_pos - o.clip_pelvis);
-            let [stiffness, damping, angular_stiffness, angular_damping] = shared.harness;
+            let [stiffness, damping, angular_stiffness, angular_damping] =
+                shared.harness.map(|g| g * o.share);
             PelvisHarness {
                 pos: Vec3::new(o.pelvis.x + shift.x, o.pelvis.y + shift.y, at.root_pos.z),
                 rot: o.turn * at.root_rot,
