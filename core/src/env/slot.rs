@@ -191,9 +191,6 @@ impl Slot {
         }
         self.amp_frames = 1;
         self.harness_origin = self.harness_origin_at(&s, shared);
-        if let Some(origin) = self.harness_origin.as_mut() {
-            origin.share = shared.cfg.assist.harness_per_episode.draw(&mut self.rng);
-        }
         self.aim_harness(shared);
         let obs = (shared.actor_input.assemble(&self.history, &current), self.critic_obs(&s, shared));
         self.last_obs = obs.clone();
@@ -353,17 +350,19 @@ impl Slot {
     }
 
     /// Where an episode starting in `s` carries the tracked clip's path to (its start pelvis,
-    /// the clip's, and the heading turn between them); `None` without a harness in the config or
-    /// a clip to follow.
-    fn harness_origin_at(&self, s: &Snapshot, shared: &Shared) -> Option<HarnessOrigin> {
+    /// the clip's, and the heading turn between them) and the episode's share of the harness
+    /// (drawn from this env's stream, [`super::HarnessShare::draw`]); `None` without a harness
+    /// in the config or a clip to follow.
+    fn harness_origin_at(&mut self, s: &Snapshot, shared: &Shared) -> Option<HarnessOrigin> {
         if shared.cfg.assist.harness.iter().all(|g| *g == 0.0) {
             return None;
         }
-        self.tracked_state(shared, 0).map(|(clip, _)| HarnessOrigin {
+        let (clip, _) = self.tracked_state(shared, 0)?;
+        Some(HarnessOrigin {
             pelvis: s.base.pos,
             clip_pelvis: clip.root_pos,
             turn: heading_quat(&s.base.rot) * heading_quat(&clip.root_rot).inverse(),
-            share: 1.0,
+            share: shared.cfg.assist.harness_per_episode.draw(&mut self.rng),
         })
     }
 
